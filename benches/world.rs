@@ -1,0 +1,5 @@
+//! Benchmarks of the built-in world.
+
+fn main() {
+    divan::main();
+}

@@ -1,0 +1,1 @@
+//! Evaluation: IIGN metrics, episode runs, records and reports.

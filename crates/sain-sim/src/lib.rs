@@ -1,0 +1,18 @@
+//! The built-in IIGN world.
+//!
+//! A faithful, fast, deterministic stand-in for the public Interactive Instance Goal Navigation
+//! setting: procedural houses with same-category distractors ([`generator`]), a renderer
+//! ([`render`]), navigation with sliding ([`navigation`]), geodesic distances ([`geodesic`]),
+//! view points ([`viewpoints`]), episodes ([`episode`]) and the oracle ([`oracle`]).
+//!
+//! Frames: see `sain_types`; the world frame has `z` up and the floor at `z = 0`.
+
+pub mod builder;
+pub mod catalogue;
+pub mod geometry;
+pub mod house;
+
+pub use builder::HouseBuilder;
+pub use catalogue::{Category, Colour, Material, RoomType, Shape, SizeClass, Texture};
+pub use geometry::{Footprint, Prism, Rect};
+pub use house::{Annotation, Doorway, House, Object, ObjectId, Room, RoomId, Solid, SolidOwner};

@@ -1,0 +1,5 @@
+//! The `sain` command-line tool.
+
+fn main() {
+    println!("sain");
+}
