@@ -9,8 +9,19 @@
 
 pub mod builder;
 pub mod catalogue;
+pub mod episode;
+pub mod generator;
+pub mod geodesic;
 pub mod geometry;
 pub mod house;
+pub mod navgrid;
+pub mod navigation;
+pub mod oracle;
+pub mod render;
+pub mod topdown;
+pub mod viewpoints;
+pub mod visibility;
+pub mod world;
 
 pub use builder::HouseBuilder;
 pub use catalogue::{Category, Colour, Material, RoomType, Shape, SizeClass, Texture};

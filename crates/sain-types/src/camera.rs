@@ -58,9 +58,10 @@ impl CameraConfig {
                 self.sensor_height_m
             ));
         }
-        if !(self.min_depth_m >= 0.0 && self.max_depth_m > self.min_depth_m)
-            || !self.max_depth_m.is_finite()
-        {
+        let depth_ok = self.min_depth_m >= 0.0
+            && self.max_depth_m > self.min_depth_m
+            && self.max_depth_m.is_finite();
+        if !depth_ok {
             return Err(format!(
                 "camera depth range must satisfy 0 <= min_depth_m < max_depth_m, got {}..{}",
                 self.min_depth_m, self.max_depth_m

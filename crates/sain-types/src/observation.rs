@@ -24,4 +24,8 @@ pub struct Observation {
     pub answer: Option<String>,
     /// Counted steps taken so far in the episode.
     pub step_index: u32,
+    /// Id of the rendered frame, unique within an episode and increasing. Model backends may
+    /// use it to key caches; the built-in perception backend uses it to find the world's
+    /// ground truth for this frame. Agents pass it along with the images, nothing more.
+    pub frame_id: u64,
 }

@@ -1,0 +1,5 @@
+//! Benchmark (in progress).
+
+fn main() {
+    divan::main();
+}

@@ -1,5 +1,0 @@
-//! Benchmarks of the built-in world.
-
-fn main() {
-    divan::main();
-}
