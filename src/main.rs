@@ -1,5 +1,63 @@
-//! The `sain` command-line tool.
+//! The `sain` command-line tool: thin wrappers over the workspace's libraries.
 
-fn main() {
-    println!("sain");
+mod commands;
+mod config;
+mod frames_folder;
+mod images;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// SAIN: structure-aware interactive navigation, with a built-in IIGN world.
+#[derive(Debug, Parser)]
+#[command(name = "sain", version, about, long_about = None)]
+struct Cli {
+    /// TOML configuration file (world, camera, navigation, oracle, episode generator).
+    /// Every key is optional; defaults follow the paper and the IIGN benchmark.
+    #[arg(long, global = true, value_name = "FILE")]
+    config: Option<PathBuf>,
+
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Generate an episode set and render the start views of its first episodes.
+    Demo(commands::demo::DemoArgs),
+    /// Generate, check or list episode files.
+    #[command(subcommand)]
+    Episodes(commands::episodes::EpisodesCommand),
+    /// Render one episode: start view (RGB, depth, instance ids) and a top-down map.
+    Render(commands::render::RenderArgs),
+    /// Play a list of actions and questions in one episode; prints answers and metrics.
+    Play(commands::play::PlayArgs),
+    /// Export an episode's frames (depth .npy, RGB PNG, pose and intrinsics JSON).
+    Frames(commands::frames::FramesArgs),
+    /// Rebuild every SAIN map from a folder of frames and draw them.
+    Maps(commands::maps::MapsArgs),
+    /// Print the effective configuration as TOML (defaults merged with --config).
+    Config,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = config::load(cli.config.as_deref()).and_then(|config| match &cli.command {
+        Command::Demo(args) => commands::demo::run(args, &config),
+        Command::Episodes(cmd) => commands::episodes::run(cmd, &config),
+        Command::Render(args) => commands::render::run(args, &config),
+        Command::Play(args) => commands::play::run(args, &config),
+        Command::Frames(args) => commands::frames::run(args, &config),
+        Command::Maps(args) => commands::maps::run(args),
+        Command::Config => config::print(&config),
+    });
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            ExitCode::FAILURE
+        }
+    }
 }

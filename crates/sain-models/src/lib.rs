@@ -1,1 +1,26 @@
-//! Model operations behind traits.
+//! The model operations SAIN needs, behind traits, with backends.
+//!
+//! - [`ops`]: the three object-safe traits [`Perception`], [`Vlm`] and [`Language`] and their
+//!   typed, serde-serialisable inputs and outputs; [`Operation`] names each method.
+//! - [`types`]: frames, pixel boxes, masks and [`TargetFacts`].
+//! - [`error`]: [`ModelError`], and [`ModelResultExt`] to treat a failure as "unknown".
+//!
+//! This crate depends on `sain-types` only; the built-in perception that reads the world's
+//! ground truth lives in `sain-perception-sim`.
+
+pub mod builtin;
+pub mod cost;
+pub mod error;
+pub mod gate;
+pub mod http;
+pub mod ops;
+pub mod types;
+pub mod verification;
+
+pub use builtin::BuiltinLanguage;
+pub use cost::{CostMeter, CostSnapshot, Counted, OperationCost, TokenUsage};
+pub use error::{ModelError, ModelResultExt};
+pub use gate::{gate, AnswerProbabilities, GateConfig, GateDecision};
+pub use ops::*;
+pub use types::{Attribute, BinaryMask, Fact, FrameRef, PixelBox, TargetFacts};
+pub use verification::{CandidateLabel, VerificationConfig, VerificationOutcome};

@@ -10,6 +10,7 @@
 pub mod builder;
 pub mod catalogue;
 pub mod episode;
+
 pub mod generator;
 pub mod geodesic;
 pub mod geometry;

@@ -1,1 +1,579 @@
-//! (in progress)
+//! One episode of the built-in world: the loop that turns actions into observations, asks the
+//! oracle, and logs what the evaluation needs.
+//!
+//! The agent receives [`Observation`]s in the odometry frame (start pose = origin facing `+x`),
+//! like the benchmark's GPS+compass; the world keeps everything in the world frame.
+
+use std::sync::Arc;
+
+use glam::DVec2;
+use sain_types::{Action, CameraConfig, Observation, Pose2, QuestionKind};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::episode::{check_episode, Episode, EpisodeInconsistency};
+use crate::generator::{generate_house, GeneratorConfig, GeneratorError};
+use crate::geodesic::GeodesicField;
+use crate::house::House;
+use crate::navigation::{NavError, NavigationConfig, Navigator};
+use crate::oracle::{Oracle, OracleConfig, OracleContext, OracleError};
+use crate::render::{Frame, RenderError, Renderer};
+
+/// Settings of the world. Defaults follow the IIGN benchmark.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WorldConfig {
+    /// The RGB-D sensor.
+    pub camera: CameraConfig,
+    /// Agent geometry and motion.
+    pub navigation: NavigationConfig,
+    /// The oracle's rules.
+    pub oracle: OracleConfig,
+    /// The house generator (episodes name houses by seed with this configuration).
+    pub generator: GeneratorConfig,
+    /// Counted steps after which the episode ends (500 in the benchmark).
+    pub max_steps: u32,
+    /// Cap on question/answer pairs per episode (`None`: unlimited; the public evaluator
+    /// uses 5). Questions past the cap are answered with a refusal and not counted.
+    pub max_questions: Option<u32>,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        Self {
+            camera: CameraConfig::default(),
+            navigation: NavigationConfig::default(),
+            oracle: OracleConfig::default(),
+            generator: GeneratorConfig::default(),
+            max_steps: 500,
+            max_questions: None,
+        }
+    }
+}
+
+impl WorldConfig {
+    /// Checks every value; the error names the field.
+    pub fn validate(&self) -> Result<(), WorldError> {
+        self.camera.validate().map_err(WorldError::Config)?;
+        self.navigation.validate()?;
+        self.oracle
+            .validate()
+            .map_err(|e| WorldError::Config(e.to_string()))?;
+        self.generator.validate()?;
+        if self.max_steps == 0 {
+            return Err(WorldError::Config("max_steps must be at least 1".into()));
+        }
+        Ok(())
+    }
+}
+
+/// Errors of the episode loop.
+#[derive(Debug, Error)]
+pub enum WorldError {
+    /// A configuration value is unusable.
+    #[error("config: {0}")]
+    Config(String),
+    /// The episode does not fit its house.
+    #[error("episode {episode_id}: {inconsistency}")]
+    Episode {
+        /// The episode.
+        episode_id: String,
+        /// What is wrong.
+        inconsistency: EpisodeInconsistency,
+    },
+    /// The house could not be generated.
+    #[error("house generation: {0}")]
+    Generator(#[from] GeneratorError),
+    /// Navigation set-up failed.
+    #[error("navigation: {0}")]
+    Navigation(#[from] NavError),
+    /// The renderer could not be set up.
+    #[error("render: {0}")]
+    Render(#[from] RenderError),
+    /// The oracle could not be set up.
+    #[error("oracle: {0}")]
+    Oracle(#[from] OracleError),
+    /// An action arrived after the episode ended.
+    #[error("the episode has ended (after STOP or the step limit); no further action is accepted")]
+    Finished,
+}
+
+/// One question and its answer.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DialogueTurn {
+    /// Counted steps taken before the question.
+    pub step_index: u32,
+    /// The question as asked.
+    pub question: String,
+    /// How the oracle classified it (`None` when refused over the cap).
+    pub kind: Option<QuestionKind>,
+    /// The answer.
+    pub answer: String,
+}
+
+/// Everything the evaluation needs about a finished (or running) episode.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeLog {
+    /// Geodesic start distance to the nearest view point, metres.
+    pub start_distance_m: f64,
+    /// Distance to the nearest view point after reset and after each counted step, metres
+    /// (`inf` where unreachable).
+    pub distance_to_goal_m: Vec<f64>,
+    /// Distance walked, metres.
+    pub path_length_m: f64,
+    /// Counted steps.
+    pub steps: u32,
+    /// Whether the agent called STOP.
+    pub called_stop: bool,
+    /// Question/answer pairs.
+    pub dialogue: Vec<DialogueTurn>,
+    /// Base poses in the world frame after reset and after each counted step.
+    pub trajectory: Vec<Pose2>,
+    /// Counted steps whose forward motion was (partly) blocked.
+    pub collisions: u32,
+}
+
+impl EpisodeLog {
+    /// Questions of one kind.
+    pub fn questions_of(&self, kind: QuestionKind) -> u32 {
+        self.dialogue
+            .iter()
+            .filter(|t| t.kind == Some(kind))
+            .count() as u32
+    }
+}
+
+/// What one action produced.
+#[derive(Debug, Clone)]
+pub struct StepOutcome {
+    /// The new observation (with the answer when the action was a question).
+    pub observation: Observation,
+    /// Whether the episode has ended.
+    pub done: bool,
+}
+
+/// A running episode.
+pub struct EpisodeWorld {
+    episode: Episode,
+    config: WorldConfig,
+    house: Arc<House>,
+    renderer: Renderer,
+    navigator: Navigator,
+    oracle: Oracle,
+    goal_field: GeodesicField,
+    route_field: GeodesicField,
+    pose: Pose2,
+    frame: Frame,
+    frame_id: u64,
+    log: EpisodeLog,
+    done: bool,
+}
+
+impl EpisodeWorld {
+    /// Builds the house of `episode`, checks that the episode fits it, and places the agent at
+    /// the start pose. Call [`EpisodeWorld::reset`] for the first observation.
+    pub fn new(episode: &Episode, config: &WorldConfig) -> Result<Self, WorldError> {
+        config.validate()?;
+        let house = Arc::new(generate_house(episode.house_seed, &config.generator)?);
+        Self::with_house(episode, config, house)
+    }
+
+    /// Like [`EpisodeWorld::new`] for an already generated house (saves the generation when
+    /// many episodes share one house).
+    pub fn with_house(
+        episode: &Episode,
+        config: &WorldConfig,
+        house: Arc<House>,
+    ) -> Result<Self, WorldError> {
+        config.validate()?;
+        let navigator = Navigator::new(&house, config.navigation.clone())?;
+        check_episode(episode, &house, &navigator).map_err(|inconsistency| {
+            WorldError::Episode {
+                episode_id: episode.episode_id.clone(),
+                inconsistency,
+            }
+        })?;
+        let renderer = Renderer::new(&house, config.camera)?;
+        let oracle = Oracle::new(
+            house.clone(),
+            episode.target(),
+            config.oracle.clone(),
+            episode_seed(episode),
+        )?;
+        let view_points = episode.view_points();
+        let goal_field = GeodesicField::from_sources(navigator.grid(), &view_points)?;
+        // Route answers follow the path to the view point nearest the object centre.
+        let centre = house
+            .object(episode.target())
+            .map(|o| o.centre_m().truncate())
+            .unwrap_or(DVec2::ZERO);
+        let nearest_vp = view_points
+            .iter()
+            .copied()
+            .min_by(|a, b| a.distance(centre).total_cmp(&b.distance(centre)))
+            .unwrap_or(centre);
+        let route_field = GeodesicField::from_sources(navigator.grid(), &[nearest_vp])?;
+        let pose = episode.start_pose();
+        let frame = renderer.render(pose);
+        let mut world = Self {
+            episode: episode.clone(),
+            config: config.clone(),
+            house,
+            renderer,
+            navigator,
+            oracle,
+            goal_field,
+            route_field,
+            pose,
+            frame,
+            frame_id: 0,
+            log: EpisodeLog {
+                start_distance_m: 0.0,
+                distance_to_goal_m: Vec::new(),
+                path_length_m: 0.0,
+                steps: 0,
+                called_stop: false,
+                dialogue: Vec::new(),
+                trajectory: Vec::new(),
+                collisions: 0,
+            },
+            done: false,
+        };
+        world.log.start_distance_m = world.distance_to_goal_m();
+        world
+            .log
+            .distance_to_goal_m
+            .push(world.log.start_distance_m);
+        world.log.trajectory.push(pose);
+        Ok(world)
+    }
+
+    /// The first observation (the start view). Calling it again restarts nothing: it returns
+    /// the current view.
+    pub fn reset(&mut self) -> Observation {
+        self.observation(None)
+    }
+
+    /// Applies one action. `Ask` gets an answer and does not move the agent or count as a step.
+    pub fn step(&mut self, action: &Action) -> Result<StepOutcome, WorldError> {
+        if self.done {
+            return Err(WorldError::Finished);
+        }
+        let answer = match action {
+            Action::Ask { question } => Some(self.ask(question)),
+            Action::Stop => {
+                self.log.called_stop = true;
+                self.count_step(self.pose, 0.0, false);
+                None
+            }
+            Action::Forward | Action::TurnLeft | Action::TurnRight => {
+                let result = self.navigator.step(self.pose, action);
+                self.count_step(result.pose, result.distance_moved_m, result.collided);
+                self.renderer.render_into(self.pose, &mut self.frame);
+                self.frame_id += 1;
+                None
+            }
+        };
+        if self.log.called_stop || self.log.steps >= self.config.max_steps {
+            self.done = true;
+        }
+        Ok(StepOutcome {
+            observation: self.observation(answer),
+            done: self.done,
+        })
+    }
+
+    fn count_step(&mut self, pose: Pose2, moved_m: f64, collided: bool) {
+        self.pose = pose;
+        self.log.steps += 1;
+        self.log.path_length_m += moved_m;
+        if collided {
+            self.log.collisions += 1;
+        }
+        let d = self.distance_to_goal_m();
+        self.log.distance_to_goal_m.push(d);
+        self.log.trajectory.push(pose);
+    }
+
+    fn ask(&mut self, question: &str) -> String {
+        let asked = self
+            .log
+            .dialogue
+            .iter()
+            .filter(|t| t.kind.is_some())
+            .count() as u32;
+        if self.config.max_questions.is_some_and(|cap| asked >= cap) {
+            let answer = "The question limit has been reached; no more questions.".to_string();
+            self.log.dialogue.push(DialogueTurn {
+                step_index: self.log.steps,
+                question: question.to_string(),
+                kind: None,
+                answer: answer.clone(),
+            });
+            return answer;
+        }
+        let path = self
+            .route_field
+            .path_m(self.pose.position_m)
+            .unwrap_or_default();
+        let context = OracleContext {
+            agent_pose: self.pose,
+            path_to_target_m: &path,
+            distance_to_target_m: self.distance_to_goal_m(),
+            target_visible_pixels: self.target_visible_pixels(),
+        };
+        let answer = self.oracle.answer(question, &context);
+        self.log.dialogue.push(DialogueTurn {
+            step_index: self.log.steps,
+            question: question.to_string(),
+            kind: Some(answer.kind),
+            answer: answer.text.clone(),
+        });
+        answer.text
+    }
+
+    fn observation(&self, answer: Option<String>) -> Observation {
+        let start = self.episode.start_pose();
+        let odom_pose = start.relative(&self.pose);
+        Observation {
+            rgb: self.frame.rgb.clone(),
+            depth_m: self.frame.depth_m.clone(),
+            intrinsics: self.config.camera.intrinsics(),
+            odom_pose,
+            odom_from_camera: odom_pose.world_from_camera(self.config.camera.sensor_height_m),
+            answer,
+            step_index: self.log.steps,
+            frame_id: self.frame_id,
+        }
+    }
+
+    /// Geodesic distance from the agent to the goal's nearest view point, metres (`inf` when
+    /// unreachable).
+    pub fn distance_to_goal_m(&self) -> f64 {
+        self.goal_field
+            .distance_m(self.pose.position_m)
+            .unwrap_or(f64::INFINITY)
+    }
+
+    /// Pixels of the goal object in the current frame.
+    pub fn target_visible_pixels(&self) -> usize {
+        let target = self.episode.target_object_id;
+        self.frame
+            .instance_ids
+            .as_raw()
+            .iter()
+            .filter(|&&id| id == target)
+            .count()
+    }
+
+    /// The shortest path from the agent to the view point nearest the goal's centre.
+    pub fn path_to_goal_m(&self) -> Vec<DVec2> {
+        self.route_field
+            .path_m(self.pose.position_m)
+            .unwrap_or_default()
+    }
+
+    /// Whether the episode has ended.
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// The episode being run.
+    pub fn episode(&self) -> &Episode {
+        &self.episode
+    }
+
+    /// The house (ground truth: for the evaluation, the oracle and built-in perception only).
+    pub fn house(&self) -> &Arc<House> {
+        &self.house
+    }
+
+    /// The current frame with its instance ids (ground truth, as above).
+    pub fn frame(&self) -> &Frame {
+        &self.frame
+    }
+
+    /// Id of the current frame (the one in the last observation).
+    pub fn frame_id(&self) -> u64 {
+        self.frame_id
+    }
+
+    /// The agent's base pose in the world frame.
+    pub fn pose_in_world(&self) -> Pose2 {
+        self.pose
+    }
+
+    /// The navigator (for pictures and evaluation).
+    pub fn navigator(&self) -> &Navigator {
+        &self.navigator
+    }
+
+    /// What happened so far.
+    pub fn log(&self) -> &EpisodeLog {
+        &self.log
+    }
+}
+
+/// The oracle's seed for an episode: a hash of the house seed and the episode id, so answers
+/// are reproducible per episode.
+fn episode_seed(episode: &Episode) -> u64 {
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325 ^ episode.house_seed;
+    for b in episode.episode_id.bytes() {
+        hash ^= u64::from(b);
+        hash = hash.wrapping_mul(0x0100_0000_01b3);
+    }
+    hash
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::episode::{generate_episodes, EpisodeGeneratorConfig};
+
+    fn first_episode() -> Episode {
+        let config = EpisodeGeneratorConfig {
+            episodes_per_house: 1,
+            ..Default::default()
+        };
+        generate_episodes(1, 21, &config).unwrap().remove(0)
+    }
+
+    #[test]
+    fn start_observation_is_the_odometry_origin() {
+        let episode = first_episode();
+        let mut world = EpisodeWorld::new(&episode, &WorldConfig::default()).unwrap();
+        let obs = world.reset();
+        assert!(obs.odom_pose.position_m.length() < 1e-12);
+        assert!(obs.odom_pose.yaw_rad.abs() < 1e-12);
+        assert_eq!(obs.rgb.width_px(), 640);
+        assert_eq!(obs.depth_m.height_px(), 480);
+        assert_eq!(obs.frame_id, 0);
+        assert!((world.log().start_distance_m - episode.start_distance_m).abs() < 1e-9);
+    }
+
+    #[test]
+    fn questions_do_not_move_or_count_and_turns_do() {
+        let episode = first_episode();
+        let mut world = EpisodeWorld::new(&episode, &WorldConfig::default()).unwrap();
+        world.reset();
+        let before = world.pose_in_world();
+        let out = world
+            .step(&Action::Ask {
+                question: "What colour is it?".into(),
+            })
+            .unwrap();
+        assert!(out.observation.answer.is_some());
+        assert_eq!(world.log().steps, 0);
+        assert_eq!(world.pose_in_world(), before);
+        assert_eq!(world.log().questions_of(QuestionKind::Information), 1);
+        let out = world.step(&Action::TurnLeft).unwrap();
+        assert_eq!(world.log().steps, 1);
+        assert!(out.observation.answer.is_none());
+        assert_eq!(out.observation.frame_id, 1);
+        assert!((out.observation.odom_pose.yaw_rad - 30f64.to_radians()).abs() < 1e-9);
+        assert_eq!(world.log().distance_to_goal_m.len(), 2);
+    }
+
+    #[test]
+    fn stop_ends_the_episode() {
+        let episode = first_episode();
+        let mut world = EpisodeWorld::new(&episode, &WorldConfig::default()).unwrap();
+        world.reset();
+        let out = world.step(&Action::Stop).unwrap();
+        assert!(out.done && world.log().called_stop);
+        assert!(matches!(
+            world.step(&Action::Forward),
+            Err(WorldError::Finished)
+        ));
+    }
+
+    #[test]
+    fn step_limit_and_question_cap() {
+        let episode = first_episode();
+        let config = WorldConfig {
+            max_steps: 3,
+            max_questions: Some(1),
+            ..Default::default()
+        };
+        let mut world = EpisodeWorld::new(&episode, &config).unwrap();
+        world.reset();
+        world
+            .step(&Action::Ask {
+                question: "Where is it?".into(),
+            })
+            .unwrap();
+        let refused = world
+            .step(&Action::Ask {
+                question: "Which way?".into(),
+            })
+            .unwrap();
+        assert!(refused.observation.answer.unwrap().contains("limit"));
+        assert_eq!(
+            world
+                .log()
+                .dialogue
+                .iter()
+                .filter(|t| t.kind.is_some())
+                .count(),
+            1
+        );
+        world.step(&Action::Forward).unwrap();
+        world.step(&Action::TurnRight).unwrap();
+        let last = world.step(&Action::Forward).unwrap();
+        assert!(last.done && !world.log().called_stop);
+    }
+
+    #[test]
+    fn walking_the_shortest_path_reaches_the_goal() {
+        // Follow the world's own shortest path with ideal turns: the distance must fall to
+        // within the success radius, proving that the path, geodesics and motion agree.
+        let episode = first_episode();
+        let mut world = EpisodeWorld::new(&episode, &WorldConfig::default()).unwrap();
+        world.reset();
+        for _ in 0..400 {
+            if world.distance_to_goal_m() < 0.2 {
+                break;
+            }
+            let pose = world.pose_in_world();
+            let path = world.path_to_goal_m();
+            let Some(next) = path
+                .iter()
+                .skip(1)
+                .find(|p| p.distance(pose.position_m) > 0.05)
+            else {
+                break;
+            };
+            let bearing = (*next - pose.position_m).to_angle();
+            let error = sain_types::pose::wrap_angle_rad(bearing - pose.yaw_rad);
+            let action = if error > 15f64.to_radians() {
+                Action::TurnLeft
+            } else if error < -15f64.to_radians() {
+                Action::TurnRight
+            } else {
+                Action::Forward
+            };
+            world.step(&action).unwrap();
+        }
+        assert!(
+            world.distance_to_goal_m() < 0.6,
+            "ended {} m away",
+            world.distance_to_goal_m()
+        );
+    }
+
+    #[test]
+    fn an_inconsistent_episode_is_refused_with_the_field() {
+        let mut episode = first_episode();
+        episode.start_position_m = [-50.0, -50.0];
+        let err = EpisodeWorld::new(&episode, &WorldConfig::default())
+            .err()
+            .unwrap();
+        assert!(err.to_string().contains("start_position_m"), "{err}");
+        let mut episode = first_episode();
+        episode.target_object_id = 9999;
+        let err = EpisodeWorld::new(&episode, &WorldConfig::default())
+            .err()
+            .unwrap();
+        assert!(err.to_string().contains("target_object_id"), "{err}");
+    }
+}

@@ -1,0 +1,829 @@
+//! Obstacle and explored map from depth, with frontiers.
+//!
+//! Each depth frame is back-projected with the intrinsics and the camera pose
+//! (`odom_from_camera`) into the odometry frame (floor at `z = 0`). Points inside a height band
+//! above the floor mark obstacle cells, which are inflated by the agent radius. Every sampled
+//! image column casts a horizontal ray that reveals the floor up to the nearest obstacle in
+//! that column (occlusion) or up to the farthest point the column saw; depth readings at the
+//! sensor's maximum mean "nothing seen up to there".
+
+use glam::{DAffine3, DVec2};
+use sain_types::{CameraIntrinsics, DepthImage};
+use serde::{Deserialize, Serialize};
+
+use super::coverage::CoverageHistory;
+use super::frontier::FrontierExtractor;
+use super::view::vlfm_confidence;
+use super::{CellIndex, CellRect, FrameView, Frontier, Grid, GridGeometry, MapError};
+
+/// Bit flags of one cell of the obstacle map.
+pub mod cell_flags {
+    /// Some depth point in the obstacle height band fell in this cell.
+    pub const OBSTACLE: u8 = 1;
+    /// Within the agent radius of an obstacle cell (includes the obstacle cells).
+    pub const INFLATED: u8 = 2;
+    /// Seen by some frame (free floor or obstacle).
+    pub const EXPLORED: u8 = 4;
+    /// Explored, not inflated, and 4-adjacent to an unexplored, not inflated cell.
+    pub const FRONTIER: u8 = 8;
+}
+use cell_flags::{EXPLORED, FRONTIER, INFLATED, OBSTACLE};
+
+/// Settings of the obstacle and explored map. Defaults follow the IIGN sensor.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObstacleMapConfig {
+    /// Cell side, metres.
+    pub resolution_m: f64,
+    /// Side of the square map centred on the odometry origin (the start pose), metres.
+    pub size_m: f64,
+    /// Points at least this high above the floor are obstacles, metres.
+    pub obstacle_min_height_m: f64,
+    /// Points at most this high above the floor are obstacles, metres.
+    pub obstacle_max_height_m: f64,
+    /// Obstacles are inflated by this radius, metres.
+    pub agent_radius_m: f64,
+    /// Depth readings at or below this are invalid, metres.
+    pub min_depth_m: f64,
+    /// The sensor's maximum range: readings at or beyond it mean "no return", metres.
+    pub max_depth_m: f64,
+    /// Rays reveal at most this far, metres.
+    pub max_reveal_range_m: f64,
+    /// Only every `pixel_stride`-th row and column is back-projected; rays are groups of
+    /// `pixel_stride` columns.
+    pub pixel_stride: u32,
+    /// Frontier segments shorter than this are dropped, metres.
+    pub min_frontier_length_m: f64,
+    /// Side of the blocks in which per-frame coverage is counted, cells.
+    pub coverage_block_cells: u32,
+}
+
+impl Default for ObstacleMapConfig {
+    fn default() -> Self {
+        Self {
+            resolution_m: 0.05,
+            size_m: 110.0,
+            obstacle_min_height_m: 0.1,
+            obstacle_max_height_m: 1.5,
+            agent_radius_m: 0.1,
+            min_depth_m: 0.05,
+            max_depth_m: 10.0,
+            max_reveal_range_m: 10.0,
+            pixel_stride: 2,
+            min_frontier_length_m: 0.3,
+            coverage_block_cells: 8,
+        }
+    }
+}
+
+impl ObstacleMapConfig {
+    /// Checks every value; the error names the field.
+    pub fn validate(&self) -> Result<(), MapError> {
+        let bad =
+            |field: &'static str, reason: String| Err(MapError::InvalidConfig { field, reason });
+        if self.obstacle_max_height_m.is_nan()
+            || self.obstacle_max_height_m <= self.obstacle_min_height_m
+        {
+            return bad(
+                "obstacle_max_height_m",
+                format!(
+                    "must exceed obstacle_min_height_m ({} <= {})",
+                    self.obstacle_max_height_m, self.obstacle_min_height_m
+                ),
+            );
+        }
+        if !(self.agent_radius_m >= 0.0 && self.agent_radius_m < 5.0) {
+            return bad(
+                "agent_radius_m",
+                format!("must be in [0, 5), got {}", self.agent_radius_m),
+            );
+        }
+        if !(self.min_depth_m >= 0.0
+            && self.max_depth_m > self.min_depth_m
+            && self.max_depth_m.is_finite())
+        {
+            return bad(
+                "max_depth_m",
+                format!(
+                    "need 0 <= min_depth_m < max_depth_m, got {}..{}",
+                    self.min_depth_m, self.max_depth_m
+                ),
+            );
+        }
+        if !(self.max_reveal_range_m > 0.0 && self.max_reveal_range_m.is_finite()) {
+            return bad(
+                "max_reveal_range_m",
+                format!("must be positive, got {}", self.max_reveal_range_m),
+            );
+        }
+        if self.pixel_stride == 0 || self.pixel_stride > 64 {
+            return bad(
+                "pixel_stride",
+                format!("must be in 1..=64, got {}", self.pixel_stride),
+            );
+        }
+        if self.min_frontier_length_m.is_nan() || self.min_frontier_length_m < 0.0 {
+            return bad(
+                "min_frontier_length_m",
+                format!("must be >= 0, got {}", self.min_frontier_length_m),
+            );
+        }
+        if self.coverage_block_cells == 0 {
+            return bad("coverage_block_cells", "must be positive".to_string());
+        }
+        Ok(())
+    }
+}
+
+/// One depth frame with the camera pose, as a robot has it.
+#[derive(Debug, Clone, Copy)]
+pub struct DepthFrame<'a> {
+    /// Z-depth image, metres.
+    pub depth_m: &'a DepthImage,
+    /// Intrinsics of the depth image.
+    pub intrinsics: &'a CameraIntrinsics,
+    /// Camera pose in the odometry frame (camera frame in OpenCV convention).
+    pub odom_from_camera: &'a DAffine3,
+    /// Id of the frame, for the coverage history.
+    pub frame_id: u64,
+}
+
+/// The obstacle and explored map with its frontiers.
+#[derive(Debug, Clone)]
+pub struct ObstacleMap {
+    config: ObstacleMapConfig,
+    geometry: GridGeometry,
+    flags: Vec<u8>,
+    explored_cells: u64,
+    explored_rect: Option<CellRect>,
+    inflation_offsets: Vec<(i32, i32)>,
+    inflation_radius_cells: u32,
+    footprint_offsets: Vec<(i32, i32)>,
+    ray_x: Vec<f64>,
+    ray_x_for: Option<CameraIntrinsics>,
+    obstacle_min_m: Vec<f32>,
+    reach_max_m: Vec<f32>,
+    view: FrameView,
+    has_view: bool,
+    frontiers: Vec<Frontier>,
+    extractor: FrontierExtractor,
+    coverage: CoverageHistory,
+    frames: u64,
+}
+
+fn disc_offsets(radius_cells: f64) -> Vec<(i32, i32)> {
+    let r = radius_cells.ceil() as i32;
+    let mut out = Vec::new();
+    for dy in -r..=r {
+        for dx in -r..=r {
+            if ((dx * dx + dy * dy) as f64) <= radius_cells * radius_cells + 1e-9 {
+                out.push((dx, dy));
+            }
+        }
+    }
+    out
+}
+
+impl ObstacleMap {
+    /// An empty map (nothing explored).
+    pub fn new(config: ObstacleMapConfig) -> Result<Self, MapError> {
+        config.validate()?;
+        let geometry = GridGeometry::centred(config.resolution_m, config.size_m)?;
+        let inflation_cells = config.agent_radius_m / config.resolution_m;
+        Ok(Self {
+            config,
+            geometry,
+            flags: vec![0; geometry.cell_count()],
+            explored_cells: 0,
+            explored_rect: None,
+            inflation_offsets: disc_offsets(inflation_cells),
+            inflation_radius_cells: inflation_cells.ceil() as u32,
+            footprint_offsets: disc_offsets(inflation_cells.max(1.0)),
+            ray_x: Vec::new(),
+            ray_x_for: None,
+            obstacle_min_m: Vec::new(),
+            reach_max_m: Vec::new(),
+            view: FrameView::empty(geometry),
+            has_view: false,
+            frontiers: Vec::new(),
+            extractor: FrontierExtractor::default(),
+            coverage: CoverageHistory::new(&geometry, config.coverage_block_cells),
+            frames: 0,
+        })
+    }
+
+    /// The settings.
+    pub fn config(&self) -> &ObstacleMapConfig {
+        &self.config
+    }
+
+    /// Where the map lies in the odometry frame.
+    pub fn geometry(&self) -> &GridGeometry {
+        &self.geometry
+    }
+
+    /// Raw cell flags (see [`cell_flags`]), row-major.
+    pub fn flags(&self) -> &[u8] {
+        &self.flags
+    }
+
+    /// Flags of one cell, or `None` off the map.
+    pub fn flags_at(&self, cell: CellIndex) -> Option<u8> {
+        self.geometry
+            .linear_index(cell)
+            .and_then(|i| self.flags.get(i).copied())
+    }
+
+    /// Whether a cell holds an obstacle point.
+    pub fn is_obstacle(&self, cell: CellIndex) -> bool {
+        self.flags_at(cell).is_some_and(|f| f & OBSTACLE != 0)
+    }
+
+    /// Whether a cell was seen.
+    pub fn is_explored(&self, cell: CellIndex) -> bool {
+        self.flags_at(cell).is_some_and(|f| f & EXPLORED != 0)
+    }
+
+    /// Whether a cell is explored and outside every inflated obstacle.
+    pub fn is_navigable(&self, cell: CellIndex) -> bool {
+        self.flags_at(cell)
+            .is_some_and(|f| f & EXPLORED != 0 && f & INFLATED == 0)
+    }
+
+    /// Explored floor area, square metres.
+    pub fn explored_area_m2(&self) -> f64 {
+        self.explored_cells as f64 * self.geometry.resolution_m * self.geometry.resolution_m
+    }
+
+    /// Bounding rectangle of everything explored so far.
+    pub fn explored_rect(&self) -> Option<CellRect> {
+        self.explored_rect
+    }
+
+    /// The frontier segments after the last update.
+    pub fn frontiers(&self) -> &[Frontier] {
+        &self.frontiers
+    }
+
+    /// What the last integrated frame saw.
+    pub fn last_view(&self) -> Option<&FrameView> {
+        self.has_view.then_some(&self.view)
+    }
+
+    /// Per-frame coverage counts of all integrated frames.
+    pub fn coverage(&self) -> &CoverageHistory {
+        &self.coverage
+    }
+
+    /// Number of integrated frames.
+    pub fn frame_count(&self) -> u64 {
+        self.frames
+    }
+
+    /// Navigable free space (explored, not inflated) over the explored rectangle grown by
+    /// `margin_cells`, as a grid of its own (same resolution and cell alignment).
+    pub fn navigable_window(&self, margin_cells: u32) -> Option<Grid<bool>> {
+        let rect = self.explored_rect?.expanded(
+            margin_cells,
+            self.geometry.width_cells,
+            self.geometry.height_cells,
+        );
+        let geometry = self.geometry.window(&rect).ok()?;
+        let w = self.geometry.width_cells as usize;
+        let mut data = Vec::with_capacity(geometry.cell_count());
+        for y in rect.y0..rect.y1 {
+            let row = y as usize * w;
+            let slice = self
+                .flags
+                .get(row + rect.x0 as usize..row + rect.x1 as usize)?;
+            data.extend(slice.iter().map(|f| f & EXPLORED != 0 && f & INFLATED == 0));
+        }
+        Grid::from_raw(geometry, data).ok()
+    }
+
+    /// Marks cells explored by hand (free, or obstacle when `obstacle`), for building test
+    /// scenes and benchmarks without rendering depth. Cells off the map are ignored.
+    pub fn paint(&mut self, cells: impl IntoIterator<Item = CellIndex>, obstacle: bool) {
+        let mut rect: Option<CellRect> = None;
+        for c in cells {
+            let Some(i) = self.geometry.linear_index(c) else {
+                continue;
+            };
+            self.set_explored(i);
+            if obstacle {
+                self.mark_obstacle(c.x as i64, c.y as i64);
+            }
+            let r = CellRect::of_cell(c);
+            rect = Some(rect.map_or(r, |a| a.union(&r)));
+        }
+        if let Some(r) = rect {
+            self.grow_explored_rect(r);
+            self.refresh_frontiers(r);
+        }
+    }
+
+    fn set_explored(&mut self, i: usize) {
+        if let Some(f) = self.flags.get_mut(i) {
+            if *f & EXPLORED == 0 {
+                *f |= EXPLORED;
+                self.explored_cells += 1;
+            }
+        }
+    }
+
+    fn grow_explored_rect(&mut self, r: CellRect) {
+        self.explored_rect = Some(self.explored_rect.map_or(r, |a| a.union(&r)));
+    }
+
+    /// Marks an obstacle cell (and its inflation disc); returns whether it was new.
+    fn mark_obstacle(&mut self, x: i64, y: i64) -> bool {
+        let (w, h) = (
+            self.geometry.width_cells as i64,
+            self.geometry.height_cells as i64,
+        );
+        if x < 0 || y < 0 || x >= w || y >= h {
+            return false;
+        }
+        let i = (y * w + x) as usize;
+        let Some(f) = self.flags.get_mut(i) else {
+            return false;
+        };
+        if *f & OBSTACLE != 0 {
+            return false;
+        }
+        *f |= OBSTACLE;
+        self.set_explored(i);
+        for &(dx, dy) in &self.inflation_offsets {
+            let (nx, ny) = (x + dx as i64, y + dy as i64);
+            if nx >= 0 && ny >= 0 && nx < w && ny < h {
+                if let Some(f) = self.flags.get_mut((ny * w + nx) as usize) {
+                    *f |= INFLATED;
+                }
+            }
+        }
+        true
+    }
+
+    /// Integrates one depth frame: obstacles, explored cells, frontiers and coverage.
+    ///
+    /// Fails, changing nothing, when the camera is off the map or the image does not match
+    /// the intrinsics.
+    pub fn integrate(&mut self, frame: &DepthFrame<'_>) -> Result<(), MapError> {
+        let k = frame.intrinsics;
+        let depth = frame.depth_m;
+        if depth.width_px() != k.width_px || depth.height_px() != k.height_px {
+            return Err(MapError::ImageSizeMismatch {
+                depth_width_px: depth.width_px(),
+                depth_height_px: depth.height_px(),
+                width_px: k.width_px,
+                height_px: k.height_px,
+            });
+        }
+        let t = frame.odom_from_camera;
+        let cam = t.translation;
+        let cam_xy = DVec2::new(cam.x, cam.y);
+        let Some(camera_cell) = self.geometry.cell_from_odom(cam_xy) else {
+            return Err(self.geometry.off_map_error(cam_xy));
+        };
+        if !t.matrix3.is_finite() || !cam.z.is_finite() {
+            return Err(self.geometry.off_map_error(cam_xy));
+        }
+        if self.ray_x_for != Some(*k) {
+            self.ray_x = (0..k.width_px)
+                .map(|u| (u as f64 + 0.5 - k.cx_px) / k.fx_px)
+                .collect();
+            self.ray_x_for = Some(*k);
+        }
+        let stride = self.config.pixel_stride as usize;
+        let (w_px, h_px) = (k.width_px as usize, k.height_px as usize);
+        let rays = w_px.div_ceil(stride);
+        self.obstacle_min_m.clear();
+        self.obstacle_min_m.resize(rays, f32::INFINITY);
+        self.reach_max_m.clear();
+        self.reach_max_m.resize(rays, 0.0);
+
+        // 1. Back-project sampled pixels: obstacles and per-ray reach.
+        let m = t.matrix3;
+        let (ax, ay, az) = (m.x_axis, m.y_axis, m.z_axis);
+        let no_return_m = (self.config.max_depth_m - 1e-3) as f32;
+        let min_depth = self.config.min_depth_m as f32;
+        let (h_lo, h_hi) = (
+            self.config.obstacle_min_height_m,
+            self.config.obstacle_max_height_m,
+        );
+        let res = self.geometry.resolution_m;
+        let inv_res = 1.0 / res;
+        let origin = self.geometry.origin_in_odom_m;
+        let data = depth.as_raw_m();
+        let mut obstacle_rect: Option<CellRect> = None;
+        for v in (0..h_px).step_by(stride) {
+            let ry = (v as f64 + 0.5 - k.cy_px) / k.fy_px;
+            let base = ay * ry + az;
+            let Some(row) = data.get(v * w_px..(v + 1) * w_px) else {
+                continue;
+            };
+            for u in (0..w_px).step_by(stride) {
+                let (Some(&z), Some(&rx)) = (row.get(u), self.ray_x.get(u)) else {
+                    continue;
+                };
+                if z.is_nan() || z <= min_depth {
+                    continue;
+                }
+                let z_used = z.min(no_return_m + 1e-3);
+                let dir = base + ax * rx;
+                let p = cam + dir * z_used as f64;
+                let dx = p.x - cam.x;
+                let dy = p.y - cam.y;
+                let horiz = (dx * dx + dy * dy).sqrt() as f32;
+                let ray = u / stride;
+                if let Some(r) = self.reach_max_m.get_mut(ray) {
+                    if horiz > *r {
+                        *r = horiz;
+                    }
+                }
+                if z < no_return_m && p.z >= h_lo && p.z <= h_hi {
+                    if let Some(o) = self.obstacle_min_m.get_mut(ray) {
+                        if horiz < *o {
+                            *o = horiz;
+                        }
+                    }
+                    let cx = ((p.x - origin.x) * inv_res).floor();
+                    let cy = ((p.y - origin.y) * inv_res).floor();
+                    if cx >= 0.0 && cy >= 0.0 && self.mark_obstacle(cx as i64, cy as i64) {
+                        let r = CellRect::of_cell(CellIndex::new(cx as u32, cy as u32));
+                        obstacle_rect = Some(obstacle_rect.map_or(r, |a| a.union(&r)));
+                    }
+                }
+            }
+        }
+
+        // 2. The view cone.
+        let fwd3 = az;
+        let right3 = ax;
+        let forward = DVec2::new(fwd3.x, fwd3.y).normalize_or_zero();
+        let right = DVec2::new(right3.x, right3.y).normalize_or_zero();
+        let half_fov = k.hfov_rad() / 2.0;
+        let max_reveal = self.config.max_reveal_range_m as f32;
+        let view = &mut self.view;
+        view.frame_id = frame.frame_id;
+        view.geometry = self.geometry;
+        view.camera_in_odom_m = cam_xy;
+        view.camera_cell = camera_cell;
+        view.forward_in_odom = forward;
+        view.right_in_odom = right;
+        view.fx_px = k.fx_px;
+        view.cx_px = k.cx_px;
+        view.width_px = k.width_px;
+        view.column_stride = stride as u32;
+        view.ranges_m.clear();
+        view.confidences.clear();
+        let degenerate = forward == DVec2::ZERO || right == DVec2::ZERO;
+        for ray in 0..rays {
+            let reach = self.reach_max_m.get(ray).copied().unwrap_or(0.0);
+            let obstacle = self
+                .obstacle_min_m
+                .get(ray)
+                .copied()
+                .unwrap_or(f32::INFINITY);
+            let range = if degenerate {
+                0.0
+            } else {
+                reach.min(obstacle).min(max_reveal)
+            };
+            view.ranges_m.push(range);
+            let centre_px = ((ray * stride) as f64
+                + (stride as f64).min((w_px - ray * stride) as f64) / 2.0)
+                .min(w_px as f64);
+            let angle = ((centre_px - k.cx_px) / k.fx_px).atan();
+            view.confidences
+                .push(vlfm_confidence(angle, half_fov) as f32);
+        }
+        view.update_rect();
+        self.has_view = true;
+
+        // 3. Reveal visible cells, counting coverage.
+        let width = self.geometry.width_cells as usize;
+        let flags = &mut self.flags;
+        let coverage = &mut self.coverage;
+        let mut newly = 0u64;
+        self.view.for_each_visible_cell(|i, _| {
+            if let Some(f) = flags.get_mut(i) {
+                if *f & EXPLORED == 0 {
+                    *f |= EXPLORED;
+                    newly += 1;
+                }
+            }
+            coverage.add((i % width) as u32, (i / width) as u32);
+        });
+        self.explored_cells += newly;
+        self.coverage.finish_frame(frame.frame_id);
+
+        // 4. The agent's own footprint is free and seen.
+        let offsets = std::mem::take(&mut self.footprint_offsets);
+        let (gw, gh) = (
+            self.geometry.width_cells as i64,
+            self.geometry.height_cells as i64,
+        );
+        for &(dx, dy) in &offsets {
+            let (x, y) = (
+                camera_cell.x as i64 + dx as i64,
+                camera_cell.y as i64 + dy as i64,
+            );
+            if x >= 0 && y >= 0 && x < gw && y < gh {
+                self.set_explored((y * gw + x) as usize);
+            }
+        }
+        self.footprint_offsets = offsets;
+        let foot = CellRect::of_cell(camera_cell).expanded(
+            self.inflation_radius_cells.max(1),
+            self.geometry.width_cells,
+            self.geometry.height_cells,
+        );
+
+        // 5. Frontiers.
+        let mut changed = self.view.rect.union(&foot);
+        if let Some(r) = obstacle_rect {
+            changed = changed.union(&r);
+        }
+        self.grow_explored_rect(changed);
+        self.refresh_frontiers(changed);
+        self.frames += 1;
+        Ok(())
+    }
+
+    /// Recomputes frontier flags around `changed` and re-extracts the frontier segments.
+    fn refresh_frontiers(&mut self, changed: CellRect) {
+        let (gw, gh) = (self.geometry.width_cells, self.geometry.height_cells);
+        let r = changed.expanded(self.inflation_radius_cells + 1, gw, gh);
+        let w = gw as usize;
+        let open = |f: u8| f & (EXPLORED | INFLATED) == 0;
+        for y in r.y0..r.y1 {
+            for x in r.x0..r.x1 {
+                let i = y as usize * w + x as usize;
+                let Some(&f) = self.flags.get(i) else {
+                    continue;
+                };
+                let mut frontier = false;
+                if f & EXPLORED != 0 && f & INFLATED == 0 {
+                    let up = if y > 0 {
+                        self.flags.get(i - w).copied()
+                    } else {
+                        None
+                    };
+                    let down = if y + 1 < gh {
+                        self.flags.get(i + w).copied()
+                    } else {
+                        None
+                    };
+                    let left = if x > 0 {
+                        self.flags.get(i - 1).copied()
+                    } else {
+                        None
+                    };
+                    let right = if x + 1 < gw {
+                        self.flags.get(i + 1).copied()
+                    } else {
+                        None
+                    };
+                    frontier = [up, down, left, right]
+                        .into_iter()
+                        .any(|n| n.is_some_and(open));
+                }
+                if let Some(fm) = self.flags.get_mut(i) {
+                    if frontier {
+                        *fm |= FRONTIER;
+                    } else {
+                        *fm &= !FRONTIER;
+                    }
+                }
+            }
+        }
+        let Some(explored) = self.explored_rect else {
+            self.frontiers.clear();
+            return;
+        };
+        let scan = explored.expanded(1, gw, gh);
+        let min_cells =
+            (self.config.min_frontier_length_m / self.geometry.resolution_m).ceil() as usize;
+        let flags = &self.flags;
+        self.extractor.extract(
+            &self.geometry,
+            scan,
+            min_cells,
+            |i| flags.get(i).is_some_and(|f| f & FRONTIER != 0),
+            &mut self.frontiers,
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::maps::synthetic::BoxScene;
+    use glam::DVec2;
+    use sain_types::Pose2;
+
+    fn intrinsics() -> CameraIntrinsics {
+        CameraIntrinsics::from_hfov(160, 120, 79f64.to_radians())
+    }
+
+    fn integrate(map: &mut ObstacleMap, scene: &BoxScene, pose: Pose2, frame_id: u64) {
+        let k = intrinsics();
+        let t = pose.world_from_camera(1.25);
+        let (depth, _) = scene.render(&k, &t, 10.0);
+        map.integrate(&DepthFrame {
+            depth_m: &depth,
+            intrinsics: &k,
+            odom_from_camera: &t,
+            frame_id,
+        })
+        .unwrap();
+    }
+
+    fn small_map() -> ObstacleMap {
+        ObstacleMap::new(ObstacleMapConfig {
+            size_m: 30.0,
+            pixel_stride: 1,
+            ..Default::default()
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn wall_at_known_distance_gives_obstacles_there() {
+        let scene = BoxScene::room(-6.0, -6.0, 3.0, 6.0, 0.2, 2.5);
+        let mut map = small_map();
+        integrate(&mut map, &scene, Pose2::new(DVec2::ZERO, 0.0), 1);
+        let g = *map.geometry();
+        let mut obstacle_xs = Vec::new();
+        for (i, f) in map.flags().iter().enumerate() {
+            let p = g.odom_from_cell(g.cell_of_linear(i));
+            if f & OBSTACLE != 0 {
+                obstacle_xs.push(p.x);
+            }
+            if f & EXPLORED != 0 {
+                // Nothing behind the wall is seen.
+                assert!(p.x < 3.1, "explored cell behind the wall at {p}");
+            }
+        }
+        assert!(obstacle_xs.len() > 20);
+        for x in &obstacle_xs {
+            assert!((x - 3.0).abs() <= 0.05, "obstacle at x = {x}");
+        }
+        // The floor in front of the wall is explored and navigable; the inflation band is not.
+        let free = g.cell_from_odom(DVec2::new(2.0, 0.0)).unwrap();
+        assert!(map.is_navigable(free));
+        let near_wall = g.cell_from_odom(DVec2::new(2.93, 0.0)).unwrap();
+        assert!(map.is_explored(near_wall) && !map.is_navigable(near_wall));
+        // Behind the camera nothing is seen (apart from the footprint).
+        assert!(!map.is_explored(g.cell_from_odom(DVec2::new(-1.0, 0.0)).unwrap()));
+        assert!(map.explored_area_m2() > 3.0);
+    }
+
+    #[test]
+    fn occluder_hides_what_is_behind_it() {
+        let scene = BoxScene::room(-6.0, -6.0, 5.0, 6.0, 0.2, 2.5).with_box(
+            glam::DVec3::new(2.0, -0.3, 0.0),
+            glam::DVec3::new(2.4, 0.3, 1.0),
+        );
+        let mut map = small_map();
+        integrate(&mut map, &scene, Pose2::new(DVec2::ZERO, 0.0), 1);
+        let g = *map.geometry();
+        assert!(map.is_obstacle(g.cell_from_odom(DVec2::new(2.0, 0.0)).unwrap()));
+        assert!(!map.is_explored(g.cell_from_odom(DVec2::new(3.5, 0.0)).unwrap()));
+        assert!(map.is_explored(g.cell_from_odom(DVec2::new(3.5, 2.0)).unwrap()));
+    }
+
+    #[test]
+    fn frontiers_follow_the_unseen_and_close_when_all_is_seen() {
+        let scene = BoxScene::room(-2.0, -2.0, 2.0, 2.0, 0.2, 2.5);
+        let mut map = small_map();
+        integrate(&mut map, &scene, Pose2::new(DVec2::ZERO, 0.0), 0);
+        assert!(
+            !map.frontiers().is_empty(),
+            "a single view leaves the sides open"
+        );
+        let g = *map.geometry();
+        for f in map.frontiers() {
+            assert!(f.size_cells() >= 6);
+            assert!(map.is_navigable(f.waypoint_cell));
+            assert!(f.cells.contains(&f.waypoint_cell));
+            assert_eq!(
+                g.cell_from_odom(f.waypoint_in_odom_m),
+                Some(f.waypoint_cell)
+            );
+        }
+        for k in 1..12 {
+            integrate(
+                &mut map,
+                &scene,
+                Pose2::new(DVec2::ZERO, k as f64 * std::f64::consts::FRAC_PI_6),
+                k,
+            );
+        }
+        assert!(map.frontiers().is_empty(), "{:?}", map.frontiers().len());
+        let area = map.explored_area_m2();
+        assert!(
+            area > 15.0 && area < 18.0,
+            "explored {area} m2 of a 16 m2 room"
+        );
+        assert_eq!(map.coverage().frames().len(), 12);
+    }
+
+    #[test]
+    fn open_space_at_max_range_is_revealed_up_to_it() {
+        let scene = BoxScene::default();
+        let mut map = small_map();
+        integrate(&mut map, &scene, Pose2::new(DVec2::ZERO, 0.0), 0);
+        let g = *map.geometry();
+        assert!(map.is_navigable(g.cell_from_odom(DVec2::new(9.0, 0.0)).unwrap()));
+        assert!(!map.is_explored(g.cell_from_odom(DVec2::new(12.0, 0.0)).unwrap()));
+        assert!(map.flags().iter().all(|f| f & OBSTACLE == 0));
+    }
+
+    #[test]
+    fn pose_off_the_map_is_an_error() {
+        let mut map = small_map();
+        let k = intrinsics();
+        let depth = DepthImage::filled(k.width_px, k.height_px, 2.0);
+        let t = Pose2::new(DVec2::new(40.0, 0.0), 0.0).world_from_camera(1.25);
+        let err = map
+            .integrate(&DepthFrame {
+                depth_m: &depth,
+                intrinsics: &k,
+                odom_from_camera: &t,
+                frame_id: 0,
+            })
+            .unwrap_err();
+        assert!(matches!(err, MapError::PoseOffMap { .. }));
+        assert!(err.to_string().contains("outside the map"));
+        assert_eq!(map.explored_area_m2(), 0.0);
+        let nan = Pose2::new(DVec2::new(f64::NAN, 0.0), 0.0).world_from_camera(1.25);
+        assert!(map
+            .integrate(&DepthFrame {
+                depth_m: &depth,
+                intrinsics: &k,
+                odom_from_camera: &nan,
+                frame_id: 0,
+            })
+            .is_err());
+        let wrong = DepthImage::filled(10, 10, 2.0);
+        let t = Pose2::new(DVec2::ZERO, 0.0).world_from_camera(1.25);
+        assert!(matches!(
+            map.integrate(&DepthFrame {
+                depth_m: &wrong,
+                intrinsics: &k,
+                odom_from_camera: &t,
+                frame_id: 0,
+            }),
+            Err(MapError::ImageSizeMismatch { .. })
+        ));
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(24))]
+        #[test]
+        fn obstacles_lie_on_walls_and_nothing_outside_is_seen(
+            x in -2.5f64..2.5, y in -1.5f64..1.5, yaw in -3.2f64..3.2
+        ) {
+            // A 6 m x 4 m room; any pose inside it.
+            let scene = BoxScene::room(-3.0, -2.0, 3.0, 2.0, 0.1, 2.5);
+            let mut map = small_map();
+            let k = CameraIntrinsics::from_hfov(80, 60, 79f64.to_radians());
+            let t = Pose2::new(DVec2::new(x, y), yaw).world_from_camera(1.25);
+            let (depth, _) = scene.render(&k, &t, 10.0);
+            map.integrate(&DepthFrame { depth_m: &depth, intrinsics: &k, odom_from_camera: &t, frame_id: 0 })
+                .unwrap();
+            let g = *map.geometry();
+            let mut obstacles = 0;
+            for (i, f) in map.flags().iter().enumerate() {
+                let p = g.odom_from_cell(g.cell_of_linear(i));
+                if f & EXPLORED != 0 {
+                    proptest::prop_assert!(p.x.abs() < 3.1 && p.y.abs() < 2.1, "seen outside at {}", p);
+                }
+                if f & OBSTACLE != 0 {
+                    obstacles += 1;
+                    let to_wall = (3.0 - p.x.abs()).min(2.0 - p.y.abs());
+                    proptest::prop_assert!(to_wall.abs() < 0.06, "obstacle {} m from the walls", to_wall);
+                }
+                if f & FRONTIER != 0 {
+                    proptest::prop_assert!(f & EXPLORED != 0 && f & INFLATED == 0);
+                }
+            }
+            proptest::prop_assert!(obstacles > 10);
+        }
+    }
+
+    #[test]
+    fn default_map_fits_a_50_m_house_from_any_start() {
+        let map = ObstacleMap::new(ObstacleMapConfig::default()).unwrap();
+        let g = map.geometry();
+        for p in [
+            DVec2::new(-50.0, -50.0),
+            DVec2::new(50.0, 50.0),
+            DVec2::new(-50.0, 49.0),
+        ] {
+            assert!(g.cell_from_odom(p).is_some(), "{p}");
+        }
+    }
+}

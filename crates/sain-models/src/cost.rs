@@ -1,0 +1,420 @@
+//! Cost accounting: calls, tokens and latency per operation, for the benchmark's cost columns.
+//!
+//! [`CostMeter`] is the pure bookkeeping (it is handed durations; it never reads a clock).
+//! [`Counted`] wraps any backend and records every call with its wall-clock latency; backends
+//! that learn token counts from their server (the OpenAI-compatible one) report them to the
+//! same meter with [`CostMeter::record_tokens`].
+
+use std::collections::BTreeMap;
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::ModelError;
+use crate::ops::*;
+use crate::types::{FrameRef, TargetFacts};
+
+/// Tokens one request used, as the server reported them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct TokenUsage {
+    /// Prompt (input) tokens, images included where the server counts them.
+    pub prompt_tokens: u64,
+    /// Completion (output) tokens.
+    pub completion_tokens: u64,
+}
+
+/// Accumulated cost of one operation.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct OperationCost {
+    /// Calls made (successful or not).
+    pub calls: u64,
+    /// Calls that returned an error.
+    pub failures: u64,
+    /// Calls for which the server reported token counts.
+    pub calls_with_tokens: u64,
+    /// Prompt tokens, summed over the calls that reported them.
+    pub prompt_tokens: u64,
+    /// Completion tokens, summed over the calls that reported them.
+    pub completion_tokens: u64,
+    /// Sum of call latencies, milliseconds.
+    pub total_latency_ms: f64,
+    /// Longest call latency, milliseconds.
+    pub max_latency_ms: f64,
+}
+
+impl OperationCost {
+    /// Mean latency per call, milliseconds (0 without calls).
+    pub fn mean_latency_ms(&self) -> f64 {
+        if self.calls == 0 {
+            0.0
+        } else {
+            self.total_latency_ms / self.calls as f64
+        }
+    }
+
+    /// Adds another record into this one.
+    pub fn add(&mut self, other: &OperationCost) {
+        self.calls += other.calls;
+        self.failures += other.failures;
+        self.calls_with_tokens += other.calls_with_tokens;
+        self.prompt_tokens += other.prompt_tokens;
+        self.completion_tokens += other.completion_tokens;
+        self.total_latency_ms += other.total_latency_ms;
+        self.max_latency_ms = self.max_latency_ms.max(other.max_latency_ms);
+    }
+}
+
+/// A snapshot of the meter: cost per operation (operations never called are absent).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct CostSnapshot {
+    /// Per operation.
+    pub per_operation: BTreeMap<Operation, OperationCost>,
+}
+
+impl CostSnapshot {
+    /// The sum over all operations.
+    pub fn total(&self) -> OperationCost {
+        let mut total = OperationCost::default();
+        for cost in self.per_operation.values() {
+            total.add(cost);
+        }
+        total
+    }
+
+    /// The cost of one operation (zero if never called).
+    pub fn of(&self, operation: Operation) -> OperationCost {
+        self.per_operation
+            .get(&operation)
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// Adds another snapshot (e.g. of another episode) into this one.
+    pub fn merge(&mut self, other: &CostSnapshot) {
+        for (op, cost) in &other.per_operation {
+            self.per_operation.entry(*op).or_default().add(cost);
+        }
+    }
+}
+
+/// Thread-safe per-operation counters. Share it with `Arc`.
+#[derive(Debug, Default)]
+pub struct CostMeter {
+    per_operation: Mutex<BTreeMap<Operation, OperationCost>>,
+}
+
+impl CostMeter {
+    /// An empty meter.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn lock(&self) -> MutexGuard<'_, BTreeMap<Operation, OperationCost>> {
+        // A poisoned lock only means another thread panicked mid-update of plain counters.
+        self.per_operation
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// Records one call of `operation` that took `latency` and succeeded or not.
+    pub fn record_call(&self, operation: Operation, latency: Duration, succeeded: bool) {
+        let latency_ms = latency.as_secs_f64() * 1000.0;
+        let mut map = self.lock();
+        let cost = map.entry(operation).or_default();
+        cost.calls += 1;
+        cost.failures += u64::from(!succeeded);
+        cost.total_latency_ms += latency_ms;
+        cost.max_latency_ms = cost.max_latency_ms.max(latency_ms);
+    }
+
+    /// Records the tokens a server reported for one request of `operation` (a call that made
+    /// several requests reports each).
+    pub fn record_tokens(&self, operation: Operation, usage: TokenUsage) {
+        let mut map = self.lock();
+        let cost = map.entry(operation).or_default();
+        cost.calls_with_tokens += 1;
+        cost.prompt_tokens += usage.prompt_tokens;
+        cost.completion_tokens += usage.completion_tokens;
+    }
+
+    /// The counters now.
+    pub fn snapshot(&self) -> CostSnapshot {
+        CostSnapshot {
+            per_operation: self.lock().clone(),
+        }
+    }
+
+    /// Returns the counters and sets them to zero (e.g. between episodes).
+    pub fn take(&self) -> CostSnapshot {
+        CostSnapshot {
+            per_operation: std::mem::take(&mut *self.lock()),
+        }
+    }
+}
+
+/// Wraps a backend and records every call in a [`CostMeter`].
+///
+/// Implements [`Perception`], [`Vlm`] and [`Language`] whenever the wrapped backend does.
+/// Latency is wall-clock time measured around the call; it is a cost column, never an input
+/// of the agent's decisions.
+#[derive(Debug)]
+pub struct Counted<B> {
+    inner: B,
+    meter: Arc<CostMeter>,
+}
+
+impl<B> Counted<B> {
+    /// Wraps `inner`, recording into `meter`.
+    pub fn new(inner: B, meter: Arc<CostMeter>) -> Self {
+        Self { inner, meter }
+    }
+
+    /// The meter.
+    pub fn meter(&self) -> &Arc<CostMeter> {
+        &self.meter
+    }
+
+    /// The wrapped backend.
+    pub fn inner(&self) -> &B {
+        &self.inner
+    }
+
+    fn timed<T>(
+        &self,
+        operation: Operation,
+        call: impl FnOnce(&B) -> Result<T, ModelError>,
+    ) -> Result<T, ModelError> {
+        let start = Instant::now();
+        let result = call(&self.inner);
+        self.meter
+            .record_call(operation, start.elapsed(), result.is_ok());
+        result
+    }
+}
+
+impl<B: Perception> Perception for Counted<B> {
+    fn image_text_score(
+        &self,
+        frame: FrameRef<'_>,
+        request: &ImageTextScoreRequest,
+    ) -> Result<ImageTextScore, ModelError> {
+        self.timed(Operation::ImageTextScore, |b| {
+            b.image_text_score(frame, request)
+        })
+    }
+
+    fn detect(
+        &self,
+        frame: FrameRef<'_>,
+        request: &DetectionRequest,
+    ) -> Result<Detections, ModelError> {
+        self.timed(Operation::Detect, |b| b.detect(frame, request))
+    }
+
+    fn segment(
+        &self,
+        frame: FrameRef<'_>,
+        request: &SegmentationRequest,
+    ) -> Result<Segmentation, ModelError> {
+        self.timed(Operation::Segment, |b| b.segment(frame, request))
+    }
+}
+
+impl<B: Vlm> Vlm for Counted<B> {
+    fn label_room(
+        &self,
+        frame: FrameRef<'_>,
+        request: &RoomLabelRequest,
+    ) -> Result<RoomLabelling, ModelError> {
+        self.timed(Operation::LabelRoom, |b| b.label_room(frame, request))
+    }
+
+    fn verify_region(
+        &self,
+        frame: FrameRef<'_>,
+        request: &RegionVerificationRequest,
+    ) -> Result<RegionVerification, ModelError> {
+        self.timed(Operation::VerifyRegion, |b| b.verify_region(frame, request))
+    }
+
+    fn describe_candidate(
+        &self,
+        frame: FrameRef<'_>,
+        request: &DescribeRequest,
+    ) -> Result<CandidateDescription, ModelError> {
+        self.timed(Operation::DescribeCandidate, |b| {
+            b.describe_candidate(frame, request)
+        })
+    }
+
+    fn judge_candidate(
+        &self,
+        frame: FrameRef<'_>,
+        request: &JudgeRequest,
+    ) -> Result<CandidateJudgment, ModelError> {
+        self.timed(Operation::JudgeCandidate, |b| {
+            b.judge_candidate(frame, request)
+        })
+    }
+}
+
+impl<B: Language> Language for Counted<B> {
+    fn answer_to_facts(&self, request: &AnswerToFactsRequest) -> Result<TargetFacts, ModelError> {
+        self.timed(Operation::AnswerToFacts, |b| b.answer_to_facts(request))
+    }
+
+    fn verification_triples(
+        &self,
+        request: &TriplesRequest,
+    ) -> Result<VerificationTriples, ModelError> {
+        self.timed(Operation::VerificationTriples, |b| {
+            b.verification_triples(request)
+        })
+    }
+
+    fn refine_evidence(&self, request: &RefineRequest) -> Result<RefinedEvidence, ModelError> {
+        self.timed(Operation::RefineEvidence, |b| b.refine_evidence(request))
+    }
+
+    fn similarity(&self, request: &SimilarityRequest) -> Result<SimilarityScore, ModelError> {
+        self.timed(Operation::Similarity, |b| b.similarity(request))
+    }
+
+    fn match_route(&self, request: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
+        self.timed(Operation::MatchRoute, |b| b.match_route(request))
+    }
+
+    fn phrase_question(&self, request: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
+        self.timed(Operation::PhraseQuestion, |b| b.phrase_question(request))
+    }
+
+    fn room_relevance(&self, request: &RoomRelevanceRequest) -> Result<RoomRelevance, ModelError> {
+        self.timed(Operation::RoomRelevance, |b| b.room_relevance(request))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::types::Attribute;
+
+    /// A language backend that fails on empty answers and echoes otherwise.
+    struct Echo;
+
+    impl Language for Echo {
+        fn answer_to_facts(
+            &self,
+            request: &AnswerToFactsRequest,
+        ) -> Result<TargetFacts, ModelError> {
+            if request.answer.is_empty() {
+                return Err(ModelError::invalid_input("empty answer"));
+            }
+            let mut f = TargetFacts::default();
+            f.add_note(request.answer.clone());
+            Ok(f)
+        }
+        fn verification_triples(
+            &self,
+            _: &TriplesRequest,
+        ) -> Result<VerificationTriples, ModelError> {
+            Err(ModelError::Unsupported {
+                operation: Operation::VerificationTriples,
+            })
+        }
+        fn refine_evidence(&self, r: &RefineRequest) -> Result<RefinedEvidence, ModelError> {
+            Ok(RefinedEvidence {
+                text: r.description.clone(),
+            })
+        }
+        fn similarity(&self, _: &SimilarityRequest) -> Result<SimilarityScore, ModelError> {
+            Ok(SimilarityScore {
+                score: 0.5,
+                reason: String::new(),
+            })
+        }
+        fn match_route(&self, _: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
+            Err(ModelError::Unsupported {
+                operation: Operation::MatchRoute,
+            })
+        }
+        fn phrase_question(&self, _: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
+            Err(ModelError::Unsupported {
+                operation: Operation::PhraseQuestion,
+            })
+        }
+        fn room_relevance(&self, _: &RoomRelevanceRequest) -> Result<RoomRelevance, ModelError> {
+            Err(ModelError::Unsupported {
+                operation: Operation::RoomRelevance,
+            })
+        }
+    }
+
+    #[test]
+    fn counted_records_calls_and_failures_per_operation() {
+        let meter = Arc::new(CostMeter::new());
+        let backend: Box<dyn Language> = Box::new(Counted::new(Echo, meter.clone()));
+        let ok = AnswerToFactsRequest {
+            answer: "red".into(),
+            question: None,
+            category: None,
+        };
+        let bad = AnswerToFactsRequest {
+            answer: String::new(),
+            question: None,
+            category: None,
+        };
+        assert!(backend.answer_to_facts(&ok).is_ok());
+        assert!(backend.answer_to_facts(&bad).is_err());
+        assert!(backend
+            .similarity(&SimilarityRequest {
+                evidence: String::new(),
+                facts: TargetFacts::default()
+            })
+            .is_ok());
+        let snap = meter.snapshot();
+        let facts = snap.of(Operation::AnswerToFacts);
+        assert_eq!((facts.calls, facts.failures), (2, 1));
+        assert_eq!(snap.of(Operation::Similarity).calls, 1);
+        assert_eq!(snap.of(Operation::MatchRoute).calls, 0);
+        assert_eq!(snap.total().calls, 3);
+        assert!(facts.max_latency_ms >= 0.0 && facts.total_latency_ms >= facts.max_latency_ms);
+        let _ = Attribute::Colour;
+    }
+
+    #[test]
+    fn meter_sums_tokens_latency_and_take_resets() {
+        let meter = CostMeter::new();
+        meter.record_call(Operation::VerifyRegion, Duration::from_millis(30), true);
+        meter.record_call(Operation::VerifyRegion, Duration::from_millis(10), true);
+        meter.record_tokens(
+            Operation::VerifyRegion,
+            TokenUsage {
+                prompt_tokens: 100,
+                completion_tokens: 1,
+            },
+        );
+        meter.record_tokens(
+            Operation::VerifyRegion,
+            TokenUsage {
+                prompt_tokens: 50,
+                completion_tokens: 2,
+            },
+        );
+        let snap = meter.take();
+        let c = snap.of(Operation::VerifyRegion);
+        assert_eq!(
+            (c.prompt_tokens, c.completion_tokens, c.calls_with_tokens),
+            (150, 3, 2)
+        );
+        assert!((c.total_latency_ms - 40.0).abs() < 1e-9);
+        assert!((c.max_latency_ms - 30.0).abs() < 1e-9);
+        assert!((c.mean_latency_ms() - 20.0).abs() < 1e-9);
+        assert_eq!(meter.snapshot(), CostSnapshot::default());
+        let mut merged = snap.clone();
+        merged.merge(&snap);
+        assert_eq!(merged.of(Operation::VerifyRegion).calls, 4);
+        let json = serde_json::to_string(&merged).unwrap();
+        assert_eq!(serde_json::from_str::<CostSnapshot>(&json).unwrap(), merged);
+    }
+}

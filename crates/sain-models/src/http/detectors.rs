@@ -1,0 +1,422 @@
+//! Clients for separately served detectors that speak the wire format of VLFM's model
+//! servers, implementing [`Perception`].
+//!
+//! The wire format, as read from VLFM's sources (repository `bdaiinstitute/vlfm`, files
+//! `vlfm/vlm/server_wrapper.py`, `grounding_dino.py`, `sam.py`, `blip2itm.py`,
+//! `detections.py`):
+//!
+//! - Every server is a Flask app with one route, `POST /<name>`, taking a JSON object and
+//!   answering a JSON object (`host_model`). Images travel as the `"image"` field: a JPEG
+//!   (OpenCV `imencode`, quality 90 by default) in standard base64 (`image_to_str`).
+//! - **GroundingDINO** (`/gdino`, port 12181): request `{"image", "caption"}` where the
+//!   caption lists the classes as `"chair . person . dog ."`; the server keeps only boxes
+//!   whose phrase equals one of those classes exactly. Answer
+//!   `{"boxes": [[x1, y1, x2, y2], ...], "logits": [...], "phrases": [...]}` with boxes
+//!   normalised to `[0, 1]` in xyxy order (`ObjectDetections.to_json`) and one logit
+//!   (confidence in `[0, 1]`) and phrase per box.
+//! - **MobileSAM** (`/mobile_sam`, port 12183): request `{"image", "bbox": [x1, y1, x2, y2]}`
+//!   in integer pixels. Answer `{"cropped_mask": ...}`: the base64 of the raw bytes of a
+//!   boolean array of the *image's* shape (height x width, row-major, one byte per pixel,
+//!   0 or 1; `bool_arr_to_str`), despite the name.
+//! - **BLIP-2 ITM** (`/blip2itm`, port 12182): request `{"image", "txt"}`; answer
+//!   `{"response": <float>}`, the ITC cosine similarity of image and text.
+//!
+//! Colour order: VLFM's clients pass RGB arrays to OpenCV's `imencode`, which treats them as
+//! BGR, and its servers decode with `imdecode` and use the result as RGB. So on the wire a
+//! VLFM JPEG has red and blue exchanged. With [`DetectorServersConfig::opencv_channel_order`]
+//! (the default) this client sends the same, so VLFM's servers see true colours; turn it off
+//! for servers that decode JPEG as standard RGB.
+
+use base64::engine::general_purpose::STANDARD as BASE64;
+use base64::Engine as _;
+use serde::{Deserialize, Serialize};
+use serde_json::{json, Value};
+
+use sain_types::RgbImage;
+
+use crate::error::ModelError;
+use crate::ops::*;
+use crate::types::{BinaryMask, FrameRef, PixelBox};
+
+use super::error::HttpError;
+use super::image_encoding::{encode_base64, swap_red_blue, ImageEncoding};
+use super::transport::{validate_url, JsonClient, TransportConfig};
+
+/// Addresses and settings of the served detectors. A server without a URL makes its
+/// operation [`ModelError::Unsupported`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct DetectorServersConfig {
+    /// Full URL of the GroundingDINO route (VLFM: `http://localhost:12181/gdino`).
+    pub grounding_dino_url: Option<String>,
+    /// Full URL of the MobileSAM route (VLFM: `http://localhost:12183/mobile_sam`).
+    pub mobile_sam_url: Option<String>,
+    /// Full URL of the BLIP-2 ITM route (VLFM: `http://localhost:12182/blip2itm`).
+    pub blip2itm_url: Option<String>,
+    /// Timeouts, retries, concurrency and cache, shared by the three clients' settings.
+    pub transport: TransportConfig,
+    /// JPEG quality of the images sent, 1..=100 (VLFM: 90).
+    pub jpeg_quality: u8,
+    /// Send red and blue swapped, as VLFM's OpenCV clients do (see the module docs).
+    pub opencv_channel_order: bool,
+    /// Boxes scoring below this are dropped when a request gives no threshold, in `[0, 1]`
+    /// (VLFM's server already drops boxes under its own `box_threshold`, 0.35).
+    pub default_min_score: f32,
+}
+
+impl Default for DetectorServersConfig {
+    fn default() -> Self {
+        Self {
+            grounding_dino_url: Some("http://localhost:12181/gdino".into()),
+            mobile_sam_url: Some("http://localhost:12183/mobile_sam".into()),
+            blip2itm_url: Some("http://localhost:12182/blip2itm".into()),
+            transport: TransportConfig {
+                total_timeout_ms: 20_000,
+                ..TransportConfig::default()
+            },
+            jpeg_quality: 90,
+            opencv_channel_order: true,
+            default_min_score: 0.0,
+        }
+    }
+}
+
+impl DetectorServersConfig {
+    /// Checks the URLs, the JPEG quality, the threshold and the transport.
+    pub fn validate(&self) -> Result<(), HttpError> {
+        for url in [
+            &self.grounding_dino_url,
+            &self.mobile_sam_url,
+            &self.blip2itm_url,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            validate_url(url)?;
+        }
+        if !(1..=100).contains(&self.jpeg_quality) {
+            return Err(HttpError::InvalidConfig(format!(
+                "jpeg_quality {} is not in 1..=100",
+                self.jpeg_quality
+            )));
+        }
+        if !(0.0..=1.0).contains(&self.default_min_score) {
+            return Err(HttpError::InvalidConfig(format!(
+                "default_min_score {} is not in [0, 1]",
+                self.default_min_score
+            )));
+        }
+        self.transport.validate()
+    }
+}
+
+/// The GroundingDINO caption for a list of phrases: `"chair . person ."`. Dots inside a
+/// phrase (which would split it) become spaces; empty phrases are dropped.
+pub fn grounding_dino_caption(phrases: &[String]) -> String {
+    let cleaned: Vec<String> = phrases
+        .iter()
+        .map(|p| {
+            p.replace('.', " ")
+                .split_whitespace()
+                .collect::<Vec<_>>()
+                .join(" ")
+        })
+        .filter(|p| !p.is_empty())
+        .collect();
+    if cleaned.is_empty() {
+        String::new()
+    } else {
+        format!("{} .", cleaned.join(" . "))
+    }
+}
+
+fn malformed(client: &JsonClient, reason: impl Into<String>) -> HttpError {
+    HttpError::MalformedResponse {
+        url: client.base_url().to_owned(),
+        reason: reason.into(),
+    }
+}
+
+/// Parses a GroundingDINO answer into boxes in pixels, checking its shape.
+pub fn parse_grounding_dino(
+    body: &Value,
+    width_px: u32,
+    height_px: u32,
+) -> Result<Vec<Detection>, String> {
+    let field = |name: &str| {
+        body.get(name)
+            .and_then(Value::as_array)
+            .ok_or_else(|| format!("no `{name}` array"))
+    };
+    let (boxes, logits, phrases) = (field("boxes")?, field("logits")?, field("phrases")?);
+    if boxes.len() != logits.len() || boxes.len() != phrases.len() {
+        return Err(format!(
+            "{} boxes, {} logits and {} phrases",
+            boxes.len(),
+            logits.len(),
+            phrases.len()
+        ));
+    }
+    let mut detections = Vec::with_capacity(boxes.len());
+    for ((b, logit), phrase) in boxes.iter().zip(logits).zip(phrases) {
+        let coords: Vec<f32> = b
+            .as_array()
+            .map(|c| {
+                c.iter()
+                    .filter_map(Value::as_f64)
+                    .map(|x| x as f32)
+                    .collect()
+            })
+            .unwrap_or_default();
+        let xyxy: [f32; 4] = coords
+            .as_slice()
+            .try_into()
+            .map_err(|_| format!("box {b} is not four numbers"))?;
+        if xyxy.iter().any(|x| !x.is_finite()) {
+            return Err(format!("box {b} is not finite"));
+        }
+        let score = logit
+            .as_f64()
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| format!("logit {logit} is not a number"))? as f32;
+        let phrase = phrase
+            .as_str()
+            .ok_or_else(|| format!("phrase {phrase} is not a string"))?;
+        let unit = xyxy.map(|x| x.clamp(0.0, 1.0));
+        detections.push(Detection {
+            box_px: PixelBox::from_normalised_xyxy(unit, width_px, height_px),
+            score: score.clamp(0.0, 1.0),
+            phrase: phrase.to_owned(),
+        });
+    }
+    Ok(detections)
+}
+
+/// Decodes a MobileSAM `cropped_mask` (base64 of height x width bytes) into a mask.
+pub fn decode_sam_mask(encoded: &str, width_px: u32, height_px: u32) -> Result<BinaryMask, String> {
+    let bytes = BASE64
+        .decode(encoded.trim())
+        .map_err(|e| format!("mask is not base64: {e}"))?;
+    let expected = width_px as usize * height_px as usize;
+    if bytes.len() != expected {
+        return Err(format!(
+            "mask has {} bytes, a {width_px}x{height_px} image needs {expected}",
+            bytes.len()
+        ));
+    }
+    BinaryMask::from_bits(width_px, height_px, bytes.iter().map(|b| *b != 0).collect())
+        .ok_or_else(|| "mask size mismatch".to_owned())
+}
+
+/// Clients for the three served models; each is optional.
+#[derive(Debug, Clone)]
+pub struct ServedDetectors {
+    config: DetectorServersConfig,
+    grounding_dino: Option<JsonClient>,
+    mobile_sam: Option<JsonClient>,
+    blip2itm: Option<JsonClient>,
+}
+
+impl ServedDetectors {
+    /// Clients for the configured URLs, after validating `config`.
+    pub fn new(config: DetectorServersConfig) -> Result<Self, ModelError> {
+        config.validate()?;
+        let client = |url: &Option<String>| -> Result<Option<JsonClient>, HttpError> {
+            url.as_deref()
+                .map(|u| JsonClient::new(u, &config.transport))
+                .transpose()
+        };
+        Ok(Self {
+            grounding_dino: client(&config.grounding_dino_url)?,
+            mobile_sam: client(&config.mobile_sam_url)?,
+            blip2itm: client(&config.blip2itm_url)?,
+            config,
+        })
+    }
+
+    /// The settings in force.
+    pub fn config(&self) -> &DetectorServersConfig {
+        &self.config
+    }
+
+    fn wire_image(&self, image: &RgbImage) -> Result<String, HttpError> {
+        let encoding = ImageEncoding::Jpeg {
+            quality: self.config.jpeg_quality,
+        };
+        if self.config.opencv_channel_order {
+            encode_base64(&swap_red_blue(image), encoding)
+        } else {
+            encode_base64(image, encoding)
+        }
+    }
+
+    fn client(
+        client: &Option<JsonClient>,
+        operation: Operation,
+    ) -> Result<&JsonClient, ModelError> {
+        client.as_ref().ok_or(ModelError::Unsupported { operation })
+    }
+}
+
+impl Perception for ServedDetectors {
+    fn image_text_score(
+        &self,
+        frame: FrameRef<'_>,
+        request: &ImageTextScoreRequest,
+    ) -> Result<ImageTextScore, ModelError> {
+        let client = Self::client(&self.blip2itm, Operation::ImageTextScore)?;
+        let body = json!({"image": self.wire_image(frame.rgb)?, "txt": request.text});
+        let reply = client.post_json("", &body)?;
+        let score = reply
+            .body
+            .get("response")
+            .and_then(Value::as_f64)
+            .filter(|x| x.is_finite())
+            .ok_or_else(|| malformed(client, format!("no float `response` in {}", reply.body)))?;
+        Ok(ImageTextScore {
+            score: score as f32,
+        })
+    }
+
+    fn detect(
+        &self,
+        frame: FrameRef<'_>,
+        request: &DetectionRequest,
+    ) -> Result<Detections, ModelError> {
+        let client = Self::client(&self.grounding_dino, Operation::Detect)?;
+        let caption = grounding_dino_caption(&request.phrases);
+        if caption.is_empty() {
+            return Err(ModelError::invalid_input(
+                "detection needs at least one phrase",
+            ));
+        }
+        let body = json!({"image": self.wire_image(frame.rgb)?, "caption": caption});
+        let reply = client.post_json("", &body)?;
+        let mut detections = parse_grounding_dino(&reply.body, frame.width_px(), frame.height_px())
+            .map_err(|reason| malformed(client, reason))?;
+        let min_score = request.min_score.unwrap_or(self.config.default_min_score);
+        detections.retain(|d| d.score >= min_score);
+        detections.sort_by(|a, b| b.score.total_cmp(&a.score));
+        Ok(Detections { detections })
+    }
+
+    fn segment(
+        &self,
+        frame: FrameRef<'_>,
+        request: &SegmentationRequest,
+    ) -> Result<Segmentation, ModelError> {
+        let client = Self::client(&self.mobile_sam, Operation::Segment)?;
+        let (w, h) = (frame.width_px(), frame.height_px());
+        let b = request.box_px.clipped(w, h);
+        let bbox = [
+            b.u_min_px.floor() as i64,
+            b.v_min_px.floor() as i64,
+            b.u_max_px.ceil() as i64,
+            b.v_max_px.ceil() as i64,
+        ];
+        let body = json!({"image": self.wire_image(frame.rgb)?, "bbox": bbox});
+        let reply = client.post_json("", &body)?;
+        let encoded = reply
+            .body
+            .get("cropped_mask")
+            .and_then(Value::as_str)
+            .ok_or_else(|| malformed(client, "no string `cropped_mask`"))?;
+        let mask = decode_sam_mask(encoded, w, h).map_err(|reason| malformed(client, reason))?;
+        Ok(Segmentation { mask })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn caption_follows_vlfm_format() {
+        let phrases = vec![
+            "chair".to_owned(),
+            " coffee  table ".to_owned(),
+            "".to_owned(),
+            "a.b".to_owned(),
+        ];
+        assert_eq!(
+            grounding_dino_caption(&phrases),
+            "chair . coffee table . a b ."
+        );
+        assert_eq!(grounding_dino_caption(&[]), "");
+    }
+
+    #[test]
+    fn grounding_dino_boxes_are_scaled_to_pixels() {
+        let body = json!({"boxes": [[0.1, 0.2, 0.5, 1.2]], "logits": [0.6], "phrases": ["chair"]});
+        let d = parse_grounding_dino(&body, 640, 480).unwrap();
+        assert_eq!(d.len(), 1);
+        assert_eq!(d[0].box_px, PixelBox::new(64.0, 96.0, 320.0, 480.0));
+        assert_eq!(d[0].phrase, "chair");
+        assert!((d[0].score - 0.6).abs() < 1e-6);
+    }
+
+    #[test]
+    fn grounding_dino_shape_errors() {
+        for bad in [
+            json!({"boxes": [[0.1, 0.2, 0.5]], "logits": [0.6], "phrases": ["chair"]}),
+            json!({"boxes": [[0.1, 0.2, 0.5, 0.6]], "logits": [], "phrases": ["chair"]}),
+            json!({"boxes": [[0.1, 0.2, 0.5, 0.6]], "logits": ["x"], "phrases": ["chair"]}),
+            json!({"logits": [], "phrases": []}),
+        ] {
+            assert!(parse_grounding_dino(&bad, 10, 10).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn sam_mask_decodes_row_major_bytes() {
+        let bytes = [0u8, 1, 0, 0, 0, 1];
+        let mask = decode_sam_mask(&BASE64.encode(bytes), 3, 2).unwrap();
+        assert!(mask.get(1, 0));
+        assert!(mask.get(2, 1));
+        assert_eq!(mask.area_px(), 2);
+        assert!(decode_sam_mask(&BASE64.encode(bytes), 2, 2).is_err());
+        assert!(decode_sam_mask("not base64!!", 3, 2).is_err());
+    }
+
+    #[test]
+    fn config_validates_and_rejects_unknown_fields() {
+        assert!(DetectorServersConfig::default().validate().is_ok());
+        let bad = DetectorServersConfig {
+            jpeg_quality: 0,
+            ..DetectorServersConfig::default()
+        };
+        assert!(bad.validate().is_err());
+        let bad = DetectorServersConfig {
+            mobile_sam_url: Some("localhost:12183".into()),
+            ..DetectorServersConfig::default()
+        };
+        assert!(bad.validate().is_err());
+        let parsed: Result<DetectorServersConfig, _> =
+            serde_json::from_str(r#"{"gdino_url": "http://x"}"#);
+        assert!(parsed.is_err());
+    }
+
+    #[test]
+    fn missing_url_is_unsupported() {
+        let served = ServedDetectors::new(DetectorServersConfig {
+            blip2itm_url: None,
+            ..DetectorServersConfig::default()
+        })
+        .unwrap();
+        let image = RgbImage::new(4, 4);
+        let error = served
+            .image_text_score(
+                FrameRef::new(&image, 0),
+                &ImageTextScoreRequest {
+                    text: "a chair".into(),
+                },
+            )
+            .unwrap_err();
+        assert_eq!(
+            error,
+            ModelError::Unsupported {
+                operation: Operation::ImageTextScore
+            }
+        );
+    }
+}

@@ -1,0 +1,749 @@
+//! The HTTP clients against local servers that speak the real wire formats, failures
+//! included. Every server listens on 127.0.0.1 with an ephemeral port, answers a bounded
+//! number of requests and stops by itself.
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use base64::engine::general_purpose::STANDARD as BASE64;
+use base64::Engine as _;
+use serde_json::{json, Value};
+
+use sain_types::RgbImage;
+
+use crate::cost::CostMeter;
+use crate::error::ModelError;
+use crate::ops::*;
+use crate::types::{Attribute, BinaryMask, FrameRef, PixelBox, TargetFacts};
+
+use super::backoff::BackoffConfig;
+use super::detectors::{DetectorServersConfig, ServedDetectors};
+use super::error::HttpError;
+use super::image_encoding::ImageEncoding;
+use super::openai::{JsonMode, OpenAiConfig};
+use super::openai_backend::OpenAiBackend;
+use super::test_server::{serve, Reply};
+use super::transport::{JsonClient, TransportConfig};
+
+fn fast_transport() -> TransportConfig {
+    TransportConfig {
+        connect_timeout_ms: 500,
+        total_timeout_ms: 2_000,
+        backoff: BackoffConfig {
+            max_retries: 2,
+            initial_delay_ms: 10,
+            max_delay_ms: 40,
+            jitter: 0.2,
+        },
+        max_concurrent_requests: 4,
+        cache_capacity: 0,
+        ..TransportConfig::default()
+    }
+}
+
+fn openai(url: &str) -> OpenAiBackend {
+    OpenAiBackend::new(OpenAiConfig {
+        base_url: format!("{url}/v1"),
+        model: "test-vlm".into(),
+        transport: fast_transport(),
+        image_encoding: ImageEncoding::Png,
+        ..OpenAiConfig::default()
+    })
+    .unwrap()
+}
+
+fn completion(content: &str, logprobs: Option<Value>) -> Value {
+    json!({
+        "id": "chatcmpl-1",
+        "object": "chat.completion",
+        "model": "test-vlm",
+        "choices": [{"index": 0, "finish_reason": "stop",
+            "message": {"role": "assistant", "content": content},
+            "logprobs": logprobs}],
+        "usage": {"prompt_tokens": 321, "completion_tokens": 7, "total_tokens": 328}
+    })
+}
+
+fn top_logprobs(entries: &[(&str, f64)]) -> Value {
+    let (first, first_p) = entries[0];
+    json!({"content": [{
+        "token": first, "logprob": first_p.ln(),
+        "top_logprobs": entries.iter().map(|(t, p)| json!({"token": t, "logprob": p.ln()})).collect::<Vec<_>>()
+    }]})
+}
+
+fn image() -> RgbImage {
+    let data = (0..32 * 24)
+        .flat_map(|i| [(i % 200) as u8, 90, 30])
+        .collect();
+    RgbImage::from_raw(32, 24, data).unwrap()
+}
+
+fn region() -> MarkedRegion {
+    let box_px = PixelBox::new(8.0, 6.0, 20.0, 18.0);
+    MarkedRegion {
+        box_px,
+        mask: BinaryMask::from_box(32, 24, &box_px),
+    }
+}
+
+fn decode_data_url(url: &str) -> image::RgbImage {
+    let payload = url.split_once("base64,").unwrap().1;
+    image::load_from_memory(&BASE64.decode(payload).unwrap())
+        .unwrap()
+        .to_rgb8()
+}
+
+#[test]
+fn verify_region_reads_gate_probabilities_from_top_logprobs() {
+    let entries = [
+        ("Yes", 0.80),
+        (" yes", 0.05),
+        ("No", 0.10),
+        ("I", 0.03),
+        ("The", 0.02),
+    ];
+    let server = serve(1, move |_, _| {
+        Reply::json(completion("Yes", Some(top_logprobs(&entries))))
+    });
+    let meter = Arc::new(CostMeter::new());
+    let backend = openai(&server.url).with_meter(meter.clone());
+    let frame_image = image();
+    let request = RegionVerificationRequest {
+        region: region(),
+        target: "chair".into(),
+    };
+    let result = backend
+        .verify_region(FrameRef::new(&frame_image, 1), &request)
+        .unwrap();
+    assert_eq!(result.answer, VerifyAnswer::Yes);
+    let (yes, no, unknown) = (0.80 + 0.05, 0.10, 0.03);
+    let total = yes + no + unknown;
+    assert!((result.logprobs.yes.exp() - yes / total).abs() < 1e-9);
+    assert!((result.logprobs.no.exp() - no / total).abs() < 1e-9);
+    assert!((result.logprobs.unknown.exp() - unknown / total).abs() < 1e-9);
+
+    let sent = server.received();
+    assert_eq!(sent.len(), 1);
+    assert_eq!(sent[0].path, "/v1/chat/completions");
+    let body = sent[0].json();
+    assert_eq!(body["model"], "test-vlm");
+    assert_eq!(body["logprobs"], true);
+    assert_eq!(body["top_logprobs"], 10);
+    assert!(body.get("response_format").is_none());
+    let parts = &body["messages"][1]["content"];
+    assert_eq!(parts[0]["type"], "image_url");
+    assert!(parts[1]["text"].as_str().unwrap().contains("chair"));
+    let sent_image = decode_data_url(parts[0]["image_url"]["url"].as_str().unwrap());
+    assert_eq!(sent_image.dimensions(), (32, 24));
+    assert_eq!(
+        sent_image.get_pixel(8, 6).0,
+        [255, 0, 0],
+        "mask contour drawn"
+    );
+    assert_eq!(
+        sent_image.get_pixel(0, 0).0,
+        [0, 90, 30],
+        "outside untouched"
+    );
+    assert!(crate::gate::gate(&result, &crate::gate::GateConfig::default()).accepted);
+    let cost = meter.snapshot().of(Operation::VerifyRegion);
+    assert_eq!((cost.prompt_tokens, cost.completion_tokens), (321, 7));
+}
+
+#[test]
+fn an_unsure_yes_is_read_with_high_entropy_and_the_gate_rejects_it() {
+    let entries = [("Yes", 0.45), ("No", 0.30), ("I", 0.20), ("Maybe", 0.05)];
+    let server = serve(1, move |_, _| {
+        Reply::json(completion("Yes", Some(top_logprobs(&entries))))
+    });
+    let frame_image = image();
+    let request = RegionVerificationRequest {
+        region: region(),
+        target: "chair".into(),
+    };
+    let result = openai(&server.url)
+        .verify_region(FrameRef::new(&frame_image, 1), &request)
+        .unwrap();
+    assert_eq!(result.answer, VerifyAnswer::Yes);
+    // "Maybe" is an unknown-answer variant: 0.20 + 0.05.
+    let p = [0.45, 0.30, 0.25];
+    let expected_entropy: f64 = -p.iter().map(|x: &f64| x * x.ln()).sum::<f64>();
+    let decision = crate::gate::gate(&result, &crate::gate::GateConfig::default());
+    assert!((decision.entropy_nats - expected_entropy).abs() < 1e-9);
+    assert!(
+        !decision.accepted,
+        "entropy {} is above tau_H",
+        decision.entropy_nats
+    );
+}
+
+#[test]
+fn a_server_without_logprobs_gives_no_logprobs() {
+    let server = serve(1, |_, _| Reply::json(completion("Yes", None)));
+    let frame_image = image();
+    let request = RegionVerificationRequest {
+        region: region(),
+        target: "chair".into(),
+    };
+    let error = openai(&server.url)
+        .verify_region(FrameRef::new(&frame_image, 1), &request)
+        .unwrap_err();
+    assert!(matches!(error, ModelError::NoLogprobs { .. }), "{error:?}");
+}
+
+#[test]
+fn http_500_is_retried_then_succeeds() {
+    let server = serve(2, |i, _| {
+        if i == 0 {
+            Reply::raw(500, "overloaded")
+        } else {
+            Reply::json(completion(
+                r#"{"reasoning": "r", "score": 0.9, "reason": "matches"}"#,
+                None,
+            ))
+        }
+    });
+    let score = openai(&server.url)
+        .similarity(&SimilarityRequest {
+            evidence: "a red chair".into(),
+            facts: TargetFacts::for_category("chair"),
+        })
+        .unwrap();
+    assert!((score.score - 0.9).abs() < 1e-6);
+    assert_eq!(score.reason, "matches");
+    assert_eq!(server.count(), 2);
+}
+
+#[test]
+fn http_429_is_retried_and_retries_are_bounded() {
+    let server = serve(5, |_, _| Reply::raw(429, "slow down"));
+    let client = JsonClient::new(&server.url, &fast_transport()).unwrap();
+    let error = client.post_json("x", &json!({})).unwrap_err();
+    assert!(
+        matches!(error, HttpError::Status { status: 429, .. }),
+        "{error:?}"
+    );
+    assert_eq!(server.count(), 3, "one try and max_retries = 2 retries");
+    assert_eq!(client.stats().attempts, 3);
+    assert_eq!(client.stats().failures, 1);
+}
+
+#[test]
+fn retry_after_lengthens_the_wait_up_to_the_backoff_cap() {
+    let server = serve(2, |i, _| {
+        if i == 0 {
+            Reply::raw(503, "busy").header("Retry-After", "30")
+        } else {
+            Reply::json(json!({"ok": 1}))
+        }
+    });
+    let config = TransportConfig {
+        backoff: BackoffConfig {
+            max_retries: 1,
+            initial_delay_ms: 1,
+            max_delay_ms: 250,
+            jitter: 0.0,
+        },
+        ..fast_transport()
+    };
+    let client = JsonClient::new(&server.url, &config).unwrap();
+    let started = Instant::now();
+    let reply = client.post_json("x", &json!({})).unwrap();
+    let waited = started.elapsed();
+    assert_eq!(reply.attempts, 2);
+    assert!(waited >= Duration::from_millis(240), "{waited:?}");
+    assert!(
+        waited < Duration::from_millis(1_500),
+        "capped, not 30 s: {waited:?}"
+    );
+}
+
+#[test]
+fn http_400_is_not_retried() {
+    let server = serve(3, |_, _| {
+        Reply::raw(400, r#"{"error": "bad request: top_logprobs > max"}"#)
+    });
+    let error = openai(&server.url)
+        .refine_evidence(&RefineRequest {
+            description: "d".into(),
+            certain_answers: vec![],
+        })
+        .unwrap_err();
+    match error {
+        ModelError::Http { status, detail } => {
+            assert_eq!(status, 400);
+            assert!(detail.contains("top_logprobs"));
+        }
+        other => panic!("expected Http, got {other:?}"),
+    }
+    assert_eq!(server.count(), 1);
+}
+
+#[test]
+fn malformed_json_and_wrong_shapes_are_malformed_response() {
+    let server = serve(3, |i, _| match i {
+        0 => Reply::raw(200, "{not json"),
+        1 => Reply::json(json!({"object": "chat.completion", "choices": []})),
+        _ => Reply::raw(200, vec![0xff, 0xfe, 0x00]),
+    });
+    let backend = openai(&server.url);
+    let request = RefineRequest {
+        description: "d".into(),
+        certain_answers: vec![],
+    };
+    for _ in 0..3 {
+        let error = backend.refine_evidence(&request).unwrap_err();
+        assert!(
+            matches!(error, ModelError::MalformedResponse { .. }),
+            "{error:?}"
+        );
+    }
+    assert_eq!(server.count(), 3, "malformed answers are not retried");
+}
+
+#[test]
+fn unparseable_answers_are_unparseable() {
+    let server = serve(3, |i, _| match i {
+        0 => Reply::json(completion("I think it is path two.", None)),
+        1 => Reply::json(completion(
+            r#"{"reasoning": "r", "path_id": 99, "reason": "x"}"#,
+            None,
+        )),
+        _ => Reply::json(completion(
+            "Certainly",
+            Some(top_logprobs(&[("Certainly", 0.9), ("The", 0.1)])),
+        )),
+    });
+    let backend = openai(&server.url);
+    let request = RouteMatchRequest {
+        answer: "turn left".into(),
+        paths: vec![
+            PathDescription {
+                id: 1,
+                text: "left".into(),
+                cues: None,
+            },
+            PathDescription {
+                id: 2,
+                text: "right".into(),
+                cues: None,
+            },
+        ],
+        current_room: None,
+        target: None,
+    };
+    for _ in 0..2 {
+        let error = backend.match_route(&request).unwrap_err();
+        assert!(matches!(error, ModelError::Unparseable { .. }), "{error:?}");
+    }
+    let frame_image = image();
+    let error = backend
+        .verify_region(
+            FrameRef::new(&frame_image, 1),
+            &RegionVerificationRequest {
+                region: region(),
+                target: "chair".into(),
+            },
+        )
+        .unwrap_err();
+    assert!(matches!(error, ModelError::Unparseable { .. }), "{error:?}");
+}
+
+#[test]
+fn a_slow_server_times_out() {
+    let server = serve(1, |_, _| {
+        Reply::json(json!({})).after(Duration::from_millis(1_500))
+    });
+    let config = TransportConfig {
+        total_timeout_ms: 200,
+        backoff: BackoffConfig {
+            max_retries: 0,
+            ..fast_transport().backoff
+        },
+        ..fast_transport()
+    };
+    let client = JsonClient::new(&server.url, &config).unwrap();
+    let started = Instant::now();
+    let error = client.post_json("slow", &json!({})).unwrap_err();
+    assert!(
+        matches!(error, HttpError::Timeout { after_ms: 200, .. }),
+        "{error:?}"
+    );
+    assert!(started.elapsed() < Duration::from_millis(1_000));
+    assert_eq!(
+        ModelError::from(error),
+        ModelError::Timeout { after_ms: 200 }
+    );
+}
+
+#[test]
+fn nothing_listening_is_unreachable_and_fast() {
+    let port = {
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        listener.local_addr().unwrap().port()
+    };
+    let config = TransportConfig {
+        backoff: BackoffConfig {
+            max_retries: 1,
+            ..fast_transport().backoff
+        },
+        ..fast_transport()
+    };
+    let client = JsonClient::new(&format!("http://127.0.0.1:{port}"), &config).unwrap();
+    let started = Instant::now();
+    let error = client
+        .post_json("v1/chat/completions", &json!({}))
+        .unwrap_err();
+    assert!(matches!(error, HttpError::Unreachable { .. }), "{error:?}");
+    assert!(started.elapsed() < Duration::from_millis(500));
+    assert_eq!(
+        client.stats().attempts,
+        2,
+        "connection failures are retried"
+    );
+}
+
+#[test]
+fn identical_requests_hit_the_cache() {
+    let server = serve(2, |_, _| {
+        Reply::json(completion(
+            r#"{"question": "What colour is the sofa?"}"#,
+            None,
+        ))
+    });
+    let meter = Arc::new(CostMeter::new());
+    let backend = OpenAiBackend::new(OpenAiConfig {
+        base_url: format!("{}/v1", server.url),
+        transport: TransportConfig {
+            cache_capacity: 8,
+            ..fast_transport()
+        },
+        ..OpenAiConfig::default()
+    })
+    .unwrap()
+    .with_meter(meter.clone());
+    let request = QuestionRequest {
+        kind: sain_types::QuestionKind::Information,
+        category: "sofa".into(),
+        facts: TargetFacts::default(),
+        focus: Some(Attribute::Colour),
+        variant: 0,
+    };
+    let first = backend.phrase_question(&request).unwrap();
+    let second = backend.phrase_question(&request).unwrap();
+    assert_eq!(first, second);
+    assert_eq!(first.text, "What colour is the sofa?");
+    assert_eq!(
+        server.count(),
+        1,
+        "the second request never reached the server"
+    );
+    assert_eq!(backend.client().transport().stats().cache_hits, 1);
+    let cost = meter.snapshot().of(Operation::PhraseQuestion);
+    assert_eq!(cost.calls_with_tokens, 1, "a cached answer costs no tokens");
+    assert_eq!(cost.prompt_tokens, 321);
+    let other = QuestionRequest {
+        variant: 1,
+        ..request
+    };
+    backend.phrase_question(&other).unwrap();
+    assert_eq!(server.count(), 2, "a different request is sent");
+}
+
+#[test]
+fn the_concurrency_limit_is_respected_across_clones() {
+    let server = serve(6, |_, _| {
+        Reply::json(json!({"ok": true})).after(Duration::from_millis(80))
+    });
+    let client = JsonClient::new(
+        &server.url,
+        &TransportConfig {
+            max_concurrent_requests: 2,
+            ..fast_transport()
+        },
+    )
+    .unwrap();
+    let handles: Vec<_> = (0..6)
+        .map(|i| {
+            let client = client.clone();
+            std::thread::spawn(move || client.post_json("x", &json!({"i": i})).map(|r| r.body))
+        })
+        .collect();
+    for handle in handles {
+        assert_eq!(handle.join().unwrap().unwrap(), json!({"ok": true}));
+    }
+    assert_eq!(server.count(), 6);
+    assert_eq!(server.peak_in_flight(), 2, "two at once, never more");
+}
+
+#[test]
+fn the_api_key_is_a_bearer_header_and_never_in_debug_output() {
+    const VAR: &str = "SAIN_HTTP_TEST_BEARER_KEY_7F3A";
+    const SECRET: &str = "sk-test-secret-7f3a";
+    std::env::set_var(VAR, SECRET);
+    let server = serve(1, |_, _| {
+        Reply::json(completion(r#"{"evidence": "a red chair"}"#, None))
+    });
+    let backend = OpenAiBackend::new(OpenAiConfig {
+        base_url: format!("{}/v1", server.url),
+        transport: TransportConfig {
+            api_key_env: Some(VAR.into()),
+            ..fast_transport()
+        },
+        ..OpenAiConfig::default()
+    })
+    .unwrap();
+    let debug = format!("{backend:?}");
+    assert!(!debug.contains(SECRET), "{debug}");
+    assert!(debug.contains("redacted"));
+    let refined = backend
+        .refine_evidence(&RefineRequest {
+            description: "a red chair, maybe leather".into(),
+            certain_answers: vec!["The candidate is red.".into()],
+        })
+        .unwrap();
+    assert_eq!(refined.text, "a red chair");
+    assert_eq!(
+        server.received()[0].authorization.as_deref(),
+        Some(&*format!("Bearer {SECRET}"))
+    );
+}
+
+#[test]
+fn language_operations_parse_json_in_prose_and_json_schema_is_sent() {
+    let server = serve(4, |i, _| {
+        match i {
+        0 => Reply::json(completion(
+            "Here are the facts:\n```json\n{\"category\": \"sofa\", \"facts\": [{\"attribute\": \"color\", \"value\": \"Grey\"}, {\"attribute\": \"room\", \"value\": \"kitchen\", \"negated\": true}, {\"attribute\": \"smell\", \"value\": \"fresh\"}], \"notes\": [\"it has cushions\"]}\n```",
+            None,
+        )),
+        1 => Reply::json(completion(
+            r#"{"reasoning": "left first", "path_id": "path 2", "reason": "turns left into the kitchen"}"#,
+            None,
+        )),
+        2 => Reply::json(completion(
+            r#"{"reasoning": "...", "triples": [{"attribute": "colour", "question": "What colour?", "answer": "red", "certain": "true"}, {"question": "Material?", "answer": "maybe wood", "certain": false}]}"#,
+            None,
+        )),
+        _ => Reply::json(completion(r#"{"probabilities": {"kitchen": 3, "bedroom": 1}}"#, None)),
+    }
+    });
+    let backend = OpenAiBackend::new(OpenAiConfig {
+        base_url: format!("{}/v1", server.url),
+        transport: fast_transport(),
+        json_mode: JsonMode::JsonSchema,
+        ..OpenAiConfig::default()
+    })
+    .unwrap();
+    let facts = backend
+        .answer_to_facts(&AnswerToFactsRequest {
+            answer: "It's a grey sofa, not in the kitchen.".into(),
+            question: None,
+            category: None,
+        })
+        .unwrap();
+    assert_eq!(facts.category.as_deref(), Some("sofa"));
+    assert_eq!(
+        facts.values(Attribute::Colour).collect::<Vec<_>>(),
+        vec!["grey"]
+    );
+    assert_eq!(
+        facts.negated_values(Attribute::Room).collect::<Vec<_>>(),
+        vec!["kitchen"]
+    );
+    assert!(facts.notes.contains(&"smell: fresh".to_owned()));
+    assert!(facts.notes.contains(&"it has cushions".to_owned()));
+
+    let route = backend
+        .match_route(&RouteMatchRequest {
+            answer: "turn left and enter the kitchen".into(),
+            paths: vec![
+                PathDescription {
+                    id: 1,
+                    text: "right".into(),
+                    cues: None,
+                },
+                PathDescription {
+                    id: 2,
+                    text: "left, kitchen".into(),
+                    cues: None,
+                },
+            ],
+            current_room: Some("hallway".into()),
+            target: Some("fridge".into()),
+        })
+        .unwrap();
+    assert_eq!(route.path_id, 2);
+
+    let triples = backend
+        .verification_triples(&TriplesRequest {
+            description: "a red chair".into(),
+            facts: TargetFacts::for_category("chair"),
+        })
+        .unwrap();
+    assert_eq!(triples.certain_answers(), vec!["red".to_owned()]);
+    assert_eq!(triples.triples[0].attribute, Some(Attribute::Colour));
+
+    let frame_image = image();
+    let rooms = backend
+        .label_room(
+            FrameRef::new(&frame_image, 3),
+            &RoomLabelRequest {
+                room_names: vec!["kitchen".into(), "bedroom".into(), "office".into()],
+            },
+        )
+        .unwrap();
+    let probabilities: Vec<f32> = rooms.probabilities.iter().map(|p| p.probability).collect();
+    assert_eq!(
+        probabilities,
+        vec![0.75, 0.25, 0.0],
+        "weights 3 and 1 renormalised"
+    );
+
+    let sent = server.received();
+    let route_body = sent[1].json();
+    assert_eq!(route_body["response_format"]["type"], "json_schema");
+    assert_eq!(
+        route_body["response_format"]["json_schema"]["schema"]["properties"]["path_id"]["enum"],
+        json!([1, 2])
+    );
+    assert!(route_body["messages"][1]["content"]
+        .as_str()
+        .unwrap()
+        .contains("earliest movement direction"));
+}
+
+fn detectors(url: &str) -> ServedDetectors {
+    ServedDetectors::new(DetectorServersConfig {
+        grounding_dino_url: Some(format!("{url}/gdino")),
+        mobile_sam_url: Some(format!("{url}/mobile_sam")),
+        blip2itm_url: Some(format!("{url}/blip2itm")),
+        transport: fast_transport(),
+        ..DetectorServersConfig::default()
+    })
+    .unwrap()
+}
+
+fn decode_wire_image(body: &Value) -> image::RgbImage {
+    let bytes = BASE64.decode(body["image"].as_str().unwrap()).unwrap();
+    assert_eq!(&bytes[..2], &[0xFF, 0xD8], "a JPEG");
+    image::load_from_memory(&bytes).unwrap().to_rgb8()
+}
+
+#[test]
+fn grounding_dino_wire_format() {
+    let server = serve(1, |_, seen| {
+        let body = seen.json();
+        let caption = body["caption"].as_str().unwrap_or_default().to_owned();
+        Reply::json(json!({
+            "boxes": [[0.25, 0.5, 0.75, 1.0], [0.0, 0.0, 0.5, 0.5]],
+            "logits": [0.4, 0.8],
+            "phrases": [caption.trim_end_matches(" .").split(" . ").next().unwrap_or_default(), "table"]
+        }))
+    });
+    let frame_image = image();
+    let result = detectors(&server.url)
+        .detect(
+            FrameRef::new(&frame_image, 1),
+            &DetectionRequest {
+                phrases: vec!["chair".into(), "table".into()],
+                min_score: Some(0.3),
+            },
+        )
+        .unwrap();
+    let sent = server.received();
+    assert_eq!(sent[0].path, "/gdino");
+    assert_eq!(sent[0].json()["caption"], "chair . table .");
+    assert_eq!(decode_wire_image(&sent[0].json()).dimensions(), (32, 24));
+    assert_eq!(result.detections.len(), 2);
+    assert_eq!(result.detections[0].phrase, "table", "highest score first");
+    assert_eq!(
+        result.detections[1].box_px,
+        PixelBox::new(8.0, 12.0, 24.0, 24.0)
+    );
+}
+
+#[test]
+fn mobile_sam_wire_format_and_mask_decoding() {
+    let server = serve(2, |i, seen| {
+        let bbox: Vec<i64> = seen.json()["bbox"]
+            .as_array()
+            .map(|b| b.iter().filter_map(Value::as_i64).collect())
+            .unwrap_or_default();
+        let w = 32usize;
+        let mut bytes = vec![0u8; w * 24];
+        if let [u0, v0, u1, v1] = bbox[..] {
+            for v in v0..v1 {
+                for u in u0..u1 {
+                    bytes[v as usize * w + u as usize] = 1;
+                }
+            }
+        }
+        if i > 0 {
+            bytes.truncate(w * 23);
+        }
+        Reply::json(json!({"cropped_mask": BASE64.encode(bytes)}))
+    });
+    let served = detectors(&server.url);
+    let frame_image = image();
+    let request = SegmentationRequest {
+        box_px: PixelBox::new(4.2, 2.0, 10.0, 30.0),
+    };
+    let mask = served
+        .segment(FrameRef::new(&frame_image, 1), &request)
+        .unwrap()
+        .mask;
+    assert_eq!(
+        server.received()[0].json()["bbox"],
+        json!([4, 2, 10, 24]),
+        "clipped integer pixels"
+    );
+    assert_eq!((mask.width_px(), mask.height_px()), (32, 24));
+    assert_eq!(mask.area_px(), 6 * 22);
+    assert!(mask.get(4, 2) && !mask.get(10, 2));
+    let error = served
+        .segment(FrameRef::new(&frame_image, 1), &request)
+        .unwrap_err();
+    assert!(
+        matches!(error, ModelError::MalformedResponse { .. }),
+        "wrong mask size: {error:?}"
+    );
+}
+
+#[test]
+fn blip2_itm_wire_format_and_opencv_channel_order() {
+    let server = serve(2, |i, seen| {
+        let body = seen.json();
+        let pixel = decode_wire_image(&body).get_pixel(5, 5).0;
+        let looks_blue = pixel[2] > 200 && pixel[0] < 60;
+        if i == 0 {
+            Reply::json(json!({"response": if looks_blue { 0.42 } else { -1.0 }}))
+        } else {
+            Reply::json(json!({"response": "high"}))
+        }
+    });
+    let red = RgbImage::from_raw(16, 16, [255u8, 0, 0].repeat(256)).unwrap();
+    let served = detectors(&server.url);
+    let request = ImageTextScoreRequest {
+        text: "Seems like there is a chair ahead.".into(),
+    };
+    let score = served
+        .image_text_score(FrameRef::new(&red, 1), &request)
+        .unwrap();
+    assert!(
+        (score.score - 0.42).abs() < 1e-6,
+        "a red image travels BGR-swapped, as VLFM's clients send it"
+    );
+    assert_eq!(
+        server.received()[0].json()["txt"],
+        "Seems like there is a chair ahead."
+    );
+    let error = served
+        .image_text_score(FrameRef::new(&red, 1), &request)
+        .unwrap_err();
+    assert!(
+        matches!(error, ModelError::MalformedResponse { .. }),
+        "{error:?}"
+    );
+}

@@ -1,0 +1,110 @@
+//! End-to-end tests of the `sain` binary on the built-in world.
+
+use std::path::Path;
+use std::process::Command;
+
+fn sain(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sain"))
+        .args(args)
+        .output()
+        .expect("run sain")
+}
+
+fn text(out: &std::process::Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+#[test]
+fn generate_check_render_and_play_one_episode() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("eps.jsonl.gz");
+    let file_s = file.to_str().unwrap();
+    let out = sain(&[
+        "episodes", "generate", "--count", "4", "--seed", "3", "--out", file_s,
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    assert!(text(&out).contains("wrote 4 episodes"), "{}", text(&out));
+
+    let out = sain(&["episodes", "check", file_s]);
+    assert!(out.status.success(), "{}", text(&out));
+
+    // Same seed, same file content.
+    let again = dir.path().join("again.jsonl.gz");
+    let out = sain(&[
+        "episodes",
+        "generate",
+        "--count",
+        "4",
+        "--seed",
+        "3",
+        "--out",
+        again.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let read = |p: &Path| sain_sim::episode::read_episodes(p).unwrap();
+    assert_eq!(read(&file), read(&again));
+
+    let render_dir = dir.path().join("render");
+    let out = sain(&[
+        "render",
+        "--episodes",
+        file_s,
+        "--episode",
+        "0",
+        "--out",
+        render_dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let id = read(&file)[0].episode_id.clone();
+    for suffix in ["start_rgb", "start_depth_mm", "start_instances", "topdown"] {
+        let p = render_dir.join(format!("{id}_{suffix}.png"));
+        let img = image::open(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert!(img.width() > 100 && img.height() > 100);
+    }
+
+    let out = sain(&[
+        "play",
+        "--episodes",
+        file_s,
+        "--episode",
+        "0",
+        "--actions",
+        "ask: What does it look like?; ask: Which way should I go?; l*2; f*3; stop",
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let t = text(&out);
+    assert!(t.contains("Q (information)"), "{t}");
+    assert!(t.contains("Q (route)"), "{t}");
+    assert!(t.contains("\"steps\": 6"), "{t}");
+}
+
+#[test]
+fn bad_inputs_give_clear_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.jsonl");
+    std::fs::write(&bad, "{\"schema_version\": 1, \"episode_id\": 3}\n").unwrap();
+    let out = sain(&["episodes", "check", bad.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let t = text(&out);
+    assert!(t.contains("bad.jsonl:1") && t.contains("episode_id"), "{t}");
+
+    let cfg = dir.path().join("bad.toml");
+    std::fs::write(&cfg, "[world.camera]\nhfov_deg = 500.0\n").unwrap();
+    let out = sain(&["--config", cfg.to_str().unwrap(), "config"]);
+    assert!(!out.status.success());
+    assert!(text(&out).contains("hfov_deg"), "{}", text(&out));
+
+    let cfg = dir.path().join("typo.toml");
+    std::fs::write(&cfg, "[world]\nmax_stepz = 3\n").unwrap();
+    let out = sain(&["--config", cfg.to_str().unwrap(), "config"]);
+    assert!(!out.status.success());
+    assert!(text(&out).contains("max_stepz"), "{}", text(&out));
+
+    let out = sain(&["play", "--episodes", "/nonexistent.jsonl", "--actions", "f"]);
+    assert!(!out.status.success());
+    assert!(text(&out).contains("/nonexistent.jsonl"), "{}", text(&out));
+}
