@@ -15,6 +15,8 @@ pub struct SainConfig {
     pub world: WorldConfig,
     /// The episode generator.
     pub episodes: EpisodeGeneratorConfig,
+    /// The model backends (`[models]`): built-in or HTTP per trait, and their settings.
+    pub models: crate::models_config::ModelsConfig,
 }
 
 /// Reads the configuration (defaults when `path` is `None`) and validates it.
@@ -39,6 +41,10 @@ pub fn load(path: Option<&Path>) -> Result<SainConfig> {
         .episodes
         .validate()
         .with_context(|| format!("invalid [episodes] settings ({origin})"))?;
+    config
+        .models
+        .validate()
+        .with_context(|| format!("invalid [models] settings ({origin})"))?;
     Ok(config)
 }
 

@@ -4,6 +4,7 @@ mod commands;
 mod config;
 mod frames_folder;
 mod images;
+mod models_config;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -38,6 +39,12 @@ enum Command {
     Frames(commands::frames::FramesArgs),
     /// Rebuild every SAIN map from a folder of frames and draw them.
     Maps(commands::maps::MapsArgs),
+    /// Check, or call by hand, the configured model backends.
+    #[command(subcommand)]
+    Models(commands::models::ModelsCommand),
+    /// Measure the built-in perception.
+    #[command(subcommand)]
+    Perception(commands::perception::PerceptionCommand),
     /// Print the effective configuration as TOML (defaults merged with --config).
     Config,
 }
@@ -51,6 +58,8 @@ fn main() -> ExitCode {
         Command::Play(args) => commands::play::run(args, &config),
         Command::Frames(args) => commands::frames::run(args, &config),
         Command::Maps(args) => commands::maps::run(args),
+        Command::Models(cmd) => commands::models::run(cmd, &config),
+        Command::Perception(cmd) => commands::perception::run(cmd, &config),
         Command::Config => config::print(&config),
     });
     match result {

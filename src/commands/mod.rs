@@ -4,6 +4,8 @@ pub mod demo;
 pub mod episodes;
 pub mod frames;
 pub mod maps;
+pub mod models;
+pub mod perception;
 pub mod play;
 pub mod render;
 

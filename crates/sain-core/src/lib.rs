@@ -6,7 +6,10 @@
 //! [`maps`] holds SAIN's structured memory: the obstacle/explored map with frontiers, the
 //! value map V, the graph map G, the room map R and the object map O.
 
+pub mod control;
 pub mod maps;
+pub mod route;
+pub mod scoring;
 
 pub use maps::{
     CandidateLabel, CellIndex, CellRect, DepthFrame, Detection, FrameView, Frontier, GraphConfig,

@@ -17,6 +17,10 @@ use serde::{Deserialize, Serialize};
 
 use super::MapError;
 
+/// Where a candidate stands in verification (defined with the verification in `sain-models`,
+/// re-exported here).
+pub use sain_models::verification::CandidateLabel;
+
 /// Settings of the object map.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -55,20 +59,6 @@ impl Default for ObjectMapConfig {
 /// Stable id of an object candidate (its index in [`ObjectMap::candidates`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct ObjectId(pub u32);
-
-/// Where a candidate stands in verification.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CandidateLabel {
-    /// Detected, not yet checked against the target description.
-    Unverified,
-    /// Possibly the target; needs a closer look or a question.
-    Pending,
-    /// Judged to be the target.
-    Confirmed,
-    /// Judged not to be the target.
-    Rejected,
-}
 
 /// How a candidate has been observed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -119,8 +119,13 @@ impl ValueMap {
         let (cx, cy) = (c.x.floor() as i64, c.y.floor() as i64);
         let r2 = radius_m * radius_m;
         let (mut sum, mut n) = (0.0f64, 0u32);
-        for y in (cy - r_cells).max(0)..=(cy + r_cells).min(g.height_cells as i64 - 1) {
-            for x in (cx - r_cells).max(0)..=(cx + r_cells).min(g.width_cells as i64 - 1) {
+        // Saturating: a far-off or non-finite centre gives an empty window, never an overflow.
+        let y0 = cy.saturating_sub(r_cells).max(0);
+        let y1 = cy.saturating_add(r_cells).min(g.height_cells as i64 - 1);
+        let x0 = cx.saturating_sub(r_cells).max(0);
+        let x1 = cx.saturating_add(r_cells).min(g.width_cells as i64 - 1);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
                 let cell = CellIndex::new(x as u32, y as u32);
                 if g.odom_from_cell(cell).distance_squared(centre_in_odom_m) > r2 + 1e-12 {
                     continue;
@@ -243,6 +248,22 @@ mod tests {
         assert!((m - 0.5).abs() < 1e-6, "{m}");
         assert_eq!(value.mean_value_around(DVec2::new(0.25, 0.5), 0.1), 1.0);
         assert_eq!(value.mean_value_around(DVec2::new(50.0, 50.0), 0.1), 0.0);
+    }
+
+    #[test]
+    fn far_or_non_finite_centres_give_zero_not_a_panic() {
+        let (_, value) = setup();
+        for c in [
+            DVec2::splat(1e300),
+            DVec2::splat(-1e300),
+            DVec2::new(f64::NAN, 0.0),
+            DVec2::new(f64::INFINITY, f64::NEG_INFINITY),
+        ] {
+            assert_eq!(value.mean_value_around(c, 0.5), 0.0);
+            assert!(value
+                .mean_value_around(DVec2::ZERO, f64::INFINITY)
+                .is_finite());
+        }
     }
 
     #[test]

@@ -10,7 +10,6 @@ use std::collections::VecDeque;
 
 use super::{Grid, MapError};
 
-const NEIGHBOURS_4: [(i64, i64); 4] = [(0, -1), (1, 0), (0, 1), (-1, 0)];
 const NEIGHBOURS_8: [(i64, i64); 8] = [
     (0, -1),
     (1, -1),
@@ -159,7 +158,7 @@ pub fn priority_flood(
         let i = i as usize;
         let l = lab.get(i).copied().unwrap_or(0);
         let (x, y) = (i as i64 % w, i as i64 / w);
-        for (dx, dy) in NEIGHBOURS_4 {
+        for (dx, dy) in NEIGHBOURS_8 {
             let (nx, ny) = (x + dx, y + dy);
             if nx < 0 || ny < 0 || nx >= w || ny >= h {
                 continue;

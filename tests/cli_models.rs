@@ -1,0 +1,346 @@
+//! End-to-end tests of `sain models` and `sain perception` (built-in backends, and a local
+//! OpenAI-compatible test server).
+
+use std::path::Path;
+use std::process::Command;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use serde_json::{json, Value};
+
+fn sain(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_sain"))
+        .args(args)
+        .output()
+        .expect("run sain")
+}
+
+fn text(out: &std::process::Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    )
+}
+
+const OPERATIONS: [&str; 14] = [
+    "image_text_score",
+    "detect",
+    "segment",
+    "label_room",
+    "verify_region",
+    "describe_candidate",
+    "judge_candidate",
+    "verification_triples",
+    "refine_evidence",
+    "similarity",
+    "match_route",
+    "answer_to_facts",
+    "phrase_question",
+    "room_relevance",
+];
+
+/// A config file serving the VLM and language operations from `base_url`, without retries.
+fn http_config(dir: &Path, base_url: &str) -> String {
+    let path = dir.join("models.toml");
+    let toml = format!(
+        r#"
+[models]
+vlm = "http"
+language = "http"
+
+[models.http.openai]
+base_url = "{base_url}"
+model = "test-vlm"
+json_mode = "json_schema"
+
+[models.http.openai.transport]
+connect_timeout_ms = 1000
+total_timeout_ms = 5000
+backoff = {{ max_retries = 0, initial_delay_ms = 10, max_delay_ms = 10, jitter = 0.0 }}
+"#
+    );
+    std::fs::write(&path, toml).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+#[test]
+fn check_with_the_default_config_passes_and_lists_every_operation() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("none.jsonl.gz");
+    let out = sain(&["models", "check", "--episodes", missing.to_str().unwrap()]);
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    assert!(t.contains("generated in memory"), "{t}");
+    for op in OPERATIONS {
+        let line = t
+            .lines()
+            .find(|l| l.starts_with(op))
+            .unwrap_or_else(|| panic!("no row for {op}: {t}"));
+        assert!(line.contains(" ok "), "{line}");
+        assert!(line.contains("built-in"), "{line}");
+    }
+    assert!(t.contains("all 14 operations ok"), "{t}");
+}
+
+#[test]
+fn check_against_a_closed_port_fails_naming_the_url() {
+    let port = {
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        listener.local_addr().unwrap().port()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let url = format!("http://127.0.0.1:{port}/v1");
+    let config = http_config(dir.path(), &url);
+    let missing = dir.path().join("none.jsonl.gz");
+    let out = sain(&[
+        "--config",
+        &config,
+        "models",
+        "check",
+        "--episodes",
+        missing.to_str().unwrap(),
+    ]);
+    let t = text(&out);
+    assert!(!out.status.success(), "{t}");
+    assert!(
+        t.contains(&format!("openai backend at {url} is unreachable")),
+        "{t}"
+    );
+    // Perception stays built-in and works.
+    let detect = t.lines().find(|l| l.starts_with("detect")).unwrap();
+    assert!(detect.contains(" ok "), "{detect}");
+    assert!(t.contains("11 of 14 operations failed"), "{t}");
+}
+
+/// The JSON answer a sensible model gives to each operation's prompt.
+fn answer_for(operation: &str) -> Value {
+    match operation {
+        "label_room" => {
+            json!({"probabilities": {"kitchen": 0.7, "bedroom": 0.2, "living room": 0.1}})
+        }
+        "judge_candidate" => json!({"verdict": "yes", "reason": "white, as described"}),
+        "verification_triples" => json!({"triples": [{"attribute": "colour",
+            "question": "What colour is the candidate?", "answer": "The candidate is white.",
+            "certain": true}]}),
+        "refine_evidence" => json!({"evidence": "A white appliance."}),
+        "similarity" => json!({"score": 0.9, "reason": "the colour matches"}),
+        "match_route" => json!({"path_id": 1, "reason": "the answer says turn left"}),
+        "answer_to_facts" => json!({"facts": [{"attribute": "colour", "value": "white"}]}),
+        "phrase_question" => json!({"question": "What colour is it?"}),
+        "room_relevance" => json!({"scores": {"kitchen": 0.6, "bedroom": 0.3}}),
+        _ => json!({}),
+    }
+}
+
+/// Answers one chat-completions request: by the JSON schema's name (the operation), with
+/// log-probabilities when asked for them (the gate), else a description.
+fn reply(body: &Value) -> Value {
+    let usage = json!({"prompt_tokens": 100, "completion_tokens": 10, "total_tokens": 110});
+    let message = |content: String, logprobs: Value| {
+        json!({"id": "chatcmpl-1", "object": "chat.completion", "model": "test-vlm",
+            "choices": [{"index": 0, "finish_reason": "stop",
+                "message": {"role": "assistant", "content": content}, "logprobs": logprobs}],
+            "usage": usage})
+    };
+    if let Some(name) = body["response_format"]["json_schema"]["name"].as_str() {
+        return message(answer_for(name).to_string(), Value::Null);
+    }
+    if body["logprobs"] == json!(true) {
+        let top: Vec<Value> = [("Yes", 0.95f64), ("No", 0.03), ("I", 0.02)]
+            .iter()
+            .map(|(t, p)| json!({"token": t, "logprob": p.ln()}))
+            .collect();
+        let logprobs =
+            json!({"content": [{"token": "Yes", "logprob": 0.95f64.ln(), "top_logprobs": top}]});
+        return message("Yes".into(), logprobs);
+    }
+    message(
+        "A white rectangular appliance with a smooth metal surface.".into(),
+        Value::Null,
+    )
+}
+
+#[test]
+fn check_against_an_openai_compatible_server_passes() {
+    let server = tiny_http::Server::http("127.0.0.1:0").unwrap();
+    let port = server.server_addr().to_ip().unwrap().port();
+    let seen = Arc::new(AtomicUsize::new(0));
+    let seen_by_server = Arc::clone(&seen);
+    let handle = std::thread::spawn(move || {
+        // Bounded: at most 64 requests, and it stops after 10 idle seconds.
+        for _ in 0..64 {
+            let Ok(Some(mut request)) = server.recv_timeout(Duration::from_secs(10)) else {
+                break;
+            };
+            let mut body = String::new();
+            let _ = request.as_reader().read_to_string(&mut body);
+            let parsed: Value = serde_json::from_str(&body).unwrap_or(Value::Null);
+            let ok = request.url().ends_with("/chat/completions") && parsed["model"] == "test-vlm";
+            let (status, answer) = if ok {
+                (200, reply(&parsed))
+            } else {
+                (404, json!({"error": "unknown route"}))
+            };
+            seen_by_server.fetch_add(1, Ordering::SeqCst);
+            let header = tiny_http::Header::from_bytes("Content-Type", "application/json").unwrap();
+            let _ = request.respond(
+                tiny_http::Response::from_string(answer.to_string())
+                    .with_status_code(status)
+                    .with_header(header),
+            );
+        }
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let url = format!("http://127.0.0.1:{port}/v1");
+    let config = http_config(dir.path(), &url);
+    let missing = dir.path().join("none.jsonl.gz");
+    let out = sain(&[
+        "--config",
+        &config,
+        "models",
+        "check",
+        "--episodes",
+        missing.to_str().unwrap(),
+    ]);
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    for op in &OPERATIONS[3..] {
+        let line = t.lines().find(|l| l.starts_with(op)).unwrap();
+        assert!(line.contains(&url), "{line}");
+        assert!(line.contains(" ok "), "{line}");
+    }
+    let verify = t.lines().find(|l| l.starts_with("verify_region")).unwrap();
+    assert!(verify.contains("accepted by the gate"), "{verify}");
+    assert!(seen.load(Ordering::SeqCst) >= 11);
+    drop(handle);
+}
+
+#[test]
+fn call_answer_to_facts_reads_the_colour() {
+    let out = sain(&[
+        "models",
+        "call",
+        "answer-to-facts",
+        "--input",
+        r#"{"answer": "It is a white rectangular washing machine in the storage room."}"#,
+    ]);
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    let facts: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let list = facts["facts"].as_array().unwrap();
+    assert!(
+        list.iter()
+            .any(|f| f["attribute"] == "colour" && f["value"] == "white"),
+        "{t}"
+    );
+}
+
+#[test]
+fn bad_operation_names_and_bad_json_are_explained() {
+    let out = sain(&[
+        "models",
+        "call",
+        "answer-to-facts",
+        "--input",
+        r#"{"anwser": "x"}"#,
+    ]);
+    let t = text(&out);
+    assert!(!out.status.success());
+    assert!(
+        t.contains("unknown key \"anwser\"") && t.contains("answer, category, question"),
+        "{t}"
+    );
+    let out = sain(&["models", "call", "answer-the-door"]);
+    let t = text(&out);
+    assert!(!out.status.success());
+    assert!(t.contains("answer-the-door"), "{t}");
+    for op in OPERATIONS {
+        assert!(t.contains(op), "{op} missing from: {t}");
+    }
+    let out = sain(&["models", "call", "similarity", "--input", "{\"evidence\": "]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out).contains("--input is not valid JSON"),
+        "{}",
+        text(&out)
+    );
+    let out = sain(&[
+        "models",
+        "call",
+        "similarity",
+        "--input",
+        r#"{"evidence": 3}"#,
+    ]);
+    let t = text(&out);
+    assert!(!out.status.success());
+    assert!(
+        t.contains("key \"evidence\"") && t.contains("expected a string"),
+        "{t}"
+    );
+}
+
+#[test]
+fn perception_stats_on_two_episodes() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("eps.jsonl.gz");
+    let file_s = file.to_str().unwrap();
+    let out = sain(&[
+        "episodes", "generate", "--count", "2", "--seed", "5", "--out", file_s,
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    let run = |json_out: &Path| {
+        let out = sain(&[
+            "perception",
+            "stats",
+            "--episodes",
+            file_s,
+            "--count",
+            "2",
+            "--frames-per-episode",
+            "8",
+            "--out",
+            json_out.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{}", text(&out));
+        (
+            text(&out),
+            serde_json::from_str::<Value>(&std::fs::read_to_string(json_out).unwrap()).unwrap(),
+        )
+    };
+    let (t, report) = run(&dir.path().join("a.json"));
+    for band in ["0-2 m", "2-4 m", "4-6 m", "6+ m", "all"] {
+        assert!(t.lines().any(|l| l.starts_with(band)), "{band}: {t}");
+    }
+    assert_eq!(report["episodes"], 2);
+    assert_eq!(report["frames"], 16);
+    let bands = report["bands"].as_array().unwrap();
+    assert_eq!(bands.len(), 4);
+    let mut seen_numbers = 0;
+    for b in bands.iter().chain(std::iter::once(&report["total"])) {
+        for key in ["precision", "recall", "attribute_accuracy"] {
+            if let Some(x) = b[key].as_f64() {
+                assert!((0.0..=1.0).contains(&x), "{key} = {x}");
+                seen_numbers += 1;
+            }
+        }
+    }
+    assert!(report["total"]["precision"].is_number(), "{report}");
+    assert!(report["total"]["recall"].is_number(), "{report}");
+    assert!(seen_numbers >= 3);
+    // Deterministic for a seed.
+    let (_, again) = run(&dir.path().join("b.json"));
+    assert_eq!(report, again);
+}
+
+#[test]
+fn the_example_models_config_parses() {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/models.example.toml");
+    let out = sain(&["--config", path, "config"]);
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    assert!(t.contains("[models.http.openai]"), "{t}");
+    assert!(t.contains("vlm = \"http\""), "{t}");
+    assert!(t.contains("base_url = \"http://127.0.0.1:8000/v1\""), "{t}");
+}
