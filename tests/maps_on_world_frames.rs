@@ -21,7 +21,6 @@ use sain_sim::episode::{generate_episodes, Episode, EpisodeGeneratorConfig};
 use sain_sim::house::House;
 use sain_sim::world::{EpisodeWorld, WorldConfig};
 use sain_sim::Footprint;
-use sain_types::pose::wrap_angle_rad;
 use sain_types::{Action, Pose2};
 
 /// Turns of the start spin (12 x 30 degrees).
@@ -41,24 +40,7 @@ fn tour_action(world: &EpisodeWorld, step: usize) -> Option<Action> {
     if step < SPIN_TURNS {
         return Some(Action::TurnLeft);
     }
-    if world.distance_to_goal_m() <= 0.2 {
-        return None;
-    }
-    let pose = world.pose_in_world();
-    let path = world.path_to_goal_m();
-    let next = path
-        .iter()
-        .skip(1)
-        .find(|p| p.distance(pose.position_m) > 0.05)?;
-    let error = wrap_angle_rad((*next - pose.position_m).to_angle() - pose.yaw_rad);
-    let limit = 15f64.to_radians();
-    Some(if error > limit {
-        Action::TurnLeft
-    } else if error < -limit {
-        Action::TurnRight
-    } else {
-        Action::Forward
-    })
+    world.shortest_path_action(0.2)
 }
 
 /// A point of the odometry frame (start pose = origin facing `+x`) in the world frame.

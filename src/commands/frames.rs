@@ -6,7 +6,6 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use sain_sim::world::EpisodeWorld;
-use sain_types::pose::wrap_angle_rad;
 use sain_types::Action;
 
 use crate::config::SainConfig;
@@ -97,24 +96,8 @@ fn tour_action(world: &EpisodeWorld, step: usize) -> Option<Action> {
     if step < SPIN {
         return Some(Action::TurnLeft);
     }
-    let pose = world.pose_in_world();
-    if world.distance_to_goal_m() > 0.2 {
-        let path = world.path_to_goal_m();
-        if let Some(next) = path
-            .iter()
-            .skip(1)
-            .find(|p| p.distance(pose.position_m) > 0.05)
-        {
-            let error = wrap_angle_rad((*next - pose.position_m).to_angle() - pose.yaw_rad);
-            let limit = 15f64.to_radians();
-            return Some(if error > limit {
-                Action::TurnLeft
-            } else if error < -limit {
-                Action::TurnRight
-            } else {
-                Action::Forward
-            });
-        }
+    if let Some(action) = world.shortest_path_action(0.2) {
+        return Some(action);
     }
     // At the goal: one more spin, counted from when the goal was reached.
     let turned = world

@@ -14,7 +14,6 @@ use sain_perception_sim::{FrameTruth, SimPerception};
 use sain_sim::episode::read_episodes;
 use sain_sim::world::EpisodeWorld;
 use sain_sim::Category;
-use sain_types::pose::wrap_angle_rad;
 use sain_types::Action;
 
 use crate::config::SainConfig;
@@ -92,24 +91,7 @@ fn tour_action(world: &EpisodeWorld, step: usize) -> Option<Action> {
     if step < SPIN {
         return Some(Action::TurnLeft);
     }
-    if world.distance_to_goal_m() <= 0.2 {
-        return None;
-    }
-    let pose = world.pose_in_world();
-    let path = world.path_to_goal_m();
-    let next = path
-        .iter()
-        .skip(1)
-        .find(|p| p.distance(pose.position_m) > 0.05)?;
-    let error = wrap_angle_rad((*next - pose.position_m).to_angle() - pose.yaw_rad);
-    let limit = 15f64.to_radians();
-    Some(if error > limit {
-        Action::TurnLeft
-    } else if error < -limit {
-        Action::TurnRight
-    } else {
-        Action::Forward
-    })
+    world.shortest_path_action(0.2)
 }
 
 /// Runs `sain perception stats`.

@@ -7,6 +7,7 @@
 use std::sync::Arc;
 
 use glam::DVec2;
+use sain_types::pose::wrap_angle_rad;
 use sain_types::{Action, CameraConfig, Observation, Pose2, QuestionKind};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -373,6 +374,32 @@ impl EpisodeWorld {
             .unwrap_or_default()
     }
 
+    /// The next action of a ground-truth shortest-path follower (like Habitat's
+    /// `ShortestPathFollower`): turn towards the next vertex of [`Self::path_to_goal_m`] when
+    /// the heading is off by more than half a turn, else move forward. `None` once within
+    /// `goal_radius_m` of the goal's view points or when no path exists. For scripted tours,
+    /// exports and tests; never for agents.
+    pub fn shortest_path_action(&self, goal_radius_m: f64) -> Option<Action> {
+        if self.distance_to_goal_m() <= goal_radius_m {
+            return None;
+        }
+        let pose = self.pose;
+        let path = self.path_to_goal_m();
+        let next = path
+            .iter()
+            .skip(1)
+            .find(|p| p.distance(pose.position_m) > 0.05)?;
+        let error = wrap_angle_rad((*next - pose.position_m).to_angle() - pose.yaw_rad);
+        let half_turn = self.config.navigation.turn_angle_deg.to_radians() / 2.0;
+        Some(if error > half_turn {
+            Action::TurnLeft
+        } else if error < -half_turn {
+            Action::TurnRight
+        } else {
+            Action::Forward
+        })
+    }
+
     /// Whether the episode has ended.
     pub fn is_done(&self) -> bool {
         self.done
@@ -531,26 +558,8 @@ mod tests {
         let mut world = EpisodeWorld::new(&episode, &WorldConfig::default()).unwrap();
         world.reset();
         for _ in 0..400 {
-            if world.distance_to_goal_m() < 0.2 {
+            let Some(action) = world.shortest_path_action(0.2) else {
                 break;
-            }
-            let pose = world.pose_in_world();
-            let path = world.path_to_goal_m();
-            let Some(next) = path
-                .iter()
-                .skip(1)
-                .find(|p| p.distance(pose.position_m) > 0.05)
-            else {
-                break;
-            };
-            let bearing = (*next - pose.position_m).to_angle();
-            let error = sain_types::pose::wrap_angle_rad(bearing - pose.yaw_rad);
-            let action = if error > 15f64.to_radians() {
-                Action::TurnLeft
-            } else if error < -15f64.to_radians() {
-                Action::TurnRight
-            } else {
-                Action::Forward
             };
             world.step(&action).unwrap();
         }
