@@ -1,22 +1,9 @@
 //! End-to-end tests of the `sain` binary on the built-in world.
 
 use std::path::Path;
-use std::process::Command;
 
-fn sain(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sain"))
-        .args(args)
-        .output()
-        .expect("run sain")
-}
-
-fn text(out: &std::process::Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
+mod common;
+use common::{sain, text};
 
 #[test]
 fn generate_check_render_and_play_one_episode() {

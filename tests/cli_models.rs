@@ -2,27 +2,14 @@
 //! OpenAI-compatible test server).
 
 use std::path::Path;
-use std::process::Command;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
 use serde_json::{json, Value};
 
-fn sain(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_sain"))
-        .args(args)
-        .output()
-        .expect("run sain")
-}
-
-fn text(out: &std::process::Output) -> String {
-    format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    )
-}
+mod common;
+use common::{sain, text};
 
 const OPERATIONS: [&str; 14] = [
     "image_text_score",
