@@ -64,12 +64,15 @@ impl BlockedOverlay {
             return added;
         }
         let r = (radius_m / g.resolution_m).ceil() as i64;
-        for dy in -r..=r {
-            for dx in -r..=r {
-                let (x, y) = (c.x as i64 + dx, c.y as i64 + dy);
-                if x < 0 || y < 0 || x >= g.width_cells as i64 || y >= g.height_cells as i64 {
-                    continue;
-                }
+        // The window is clipped to the grid (saturating), so a huge radius neither overflows
+        // nor loops over cells off the map.
+        let (cx, cy) = (c.x as i64, c.y as i64);
+        let (x0, x1) = (cx.saturating_sub(r).max(0), cx.saturating_add(r));
+        let (y0, y1) = (cy.saturating_sub(r).max(0), cy.saturating_add(r));
+        let x1 = x1.min(g.width_cells as i64 - 1);
+        let y1 = y1.min(g.height_cells as i64 - 1);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
                 let cell = CellIndex::new(x as u32, y as u32);
                 if g.odom_from_cell(cell).distance(centre_in_odom_m) <= radius_m
                     && self.cells.insert(cell)
@@ -107,5 +110,16 @@ mod tests {
         assert_eq!(o.mark_disc(DVec2::new(10.0, 0.0), 0.1), 0);
         o.clear();
         assert_eq!(o.len(), 0);
+    }
+
+    #[test]
+    fn huge_radius_marks_the_whole_grid_without_overflow() {
+        // Before clipping the window to the grid this looped over +-i64::MAX offsets
+        // (an overflow panic in debug builds, a hang in release).
+        let g = GridGeometry::centred(0.5, 4.0).unwrap();
+        let mut o = BlockedOverlay::new(g);
+        assert_eq!(o.mark_disc(DVec2::new(0.1, -0.3), 1e300), g.cell_count());
+        let mut o = BlockedOverlay::new(g);
+        assert_eq!(o.mark_disc(DVec2::new(1.9, 1.9), 1e12), g.cell_count());
     }
 }

@@ -76,6 +76,9 @@ impl Default for ObstacleMapConfig {
     }
 }
 
+/// Largest agent radius, in cells, that [`ObstacleMapConfig::validate`] accepts.
+const MAX_INFLATION_CELLS: f64 = 256.0;
+
 impl ObstacleMapConfig {
     /// Checks every value; the error names the field.
     pub fn validate(&self) -> Result<(), MapError> {
@@ -96,6 +99,18 @@ impl ObstacleMapConfig {
             return bad(
                 "agent_radius_m",
                 format!("must be in [0, 5), got {}", self.agent_radius_m),
+            );
+        }
+        // The inflation disc is enumerated cell by cell: bound its radius in cells.
+        if self.agent_radius_m > MAX_INFLATION_CELLS * self.resolution_m {
+            return bad(
+                "agent_radius_m",
+                format!(
+                    "must be at most {MAX_INFLATION_CELLS} cells ({} m at {} m per cell), got {}",
+                    MAX_INFLATION_CELLS * self.resolution_m,
+                    self.resolution_m,
+                    self.agent_radius_m
+                ),
             );
         }
         if !(self.min_depth_m >= 0.0
@@ -625,6 +640,31 @@ mod tests {
 
     fn intrinsics() -> CameraIntrinsics {
         CameraIntrinsics::from_hfov(160, 120, 79f64.to_radians())
+    }
+
+    #[test]
+    fn agent_radius_of_too_many_cells_is_an_error_not_an_overflow() {
+        // A fine grid (valid for the geometry) with a large agent: the inflation disc had
+        // ~49000 cells of radius, overflowing `dx * dx + dy * dy` in i32 (a debug panic).
+        let config = ObstacleMapConfig {
+            resolution_m: 1.0001e-4,
+            size_m: 0.8,
+            agent_radius_m: 4.9,
+            ..ObstacleMapConfig::default()
+        };
+        assert!(matches!(
+            ObstacleMap::new(config),
+            Err(MapError::InvalidConfig {
+                field: "agent_radius_m",
+                ..
+            })
+        ));
+        // The bound leaves ordinary radii alone.
+        let ok = ObstacleMapConfig {
+            agent_radius_m: 0.3,
+            ..ObstacleMapConfig::default()
+        };
+        assert!(ObstacleMap::new(ok).is_ok());
     }
 
     fn integrate(map: &mut ObstacleMap, scene: &BoxScene, pose: Pose2, frame_id: u64) {
