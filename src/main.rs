@@ -49,7 +49,18 @@ enum Command {
     Config,
 }
 
+/// Restores the default SIGPIPE action, so that `sain ... | head` ends quietly like other
+/// command-line tools instead of failing on a closed pipe.
+fn exit_quietly_on_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: called once at start-up, before any thread exists; SIG_DFL is a valid action.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    exit_quietly_on_closed_pipe();
     let cli = Cli::parse();
     let result = config::load(cli.config.as_deref()).and_then(|config| match &cli.command {
         Command::Demo(args) => commands::demo::run(args, &config),

@@ -95,3 +95,37 @@ fn bad_inputs_give_clear_errors() {
     assert!(!out.status.success());
     assert!(text(&out).contains("/nonexistent.jsonl"), "{}", text(&out));
 }
+
+#[test]
+fn a_closed_pipe_ends_the_tool_quietly() {
+    use std::io::{BufRead, BufReader};
+    use std::process::{Command, Stdio};
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("eps.jsonl");
+    let out = sain(&[
+        "episodes",
+        "generate",
+        "--count",
+        "30",
+        "--out",
+        file.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out));
+    // `sain episodes list FILE | head -1`, many times over so the pipe closes mid-output.
+    for _ in 0..3 {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_sain"))
+            .args(["episodes", "list", file.to_str().unwrap()])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut first = String::new();
+        BufReader::new(child.stdout.take().unwrap())
+            .read_line(&mut first)
+            .unwrap();
+        assert!(first.contains("index"), "{first}");
+        let output = child.wait_with_output().unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}
