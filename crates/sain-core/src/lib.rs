@@ -6,6 +6,7 @@
 //! [`maps`] holds SAIN's structured memory: the obstacle/explored map with frontiers, the
 //! value map V, the graph map G, the room map R and the object map O.
 
+pub mod agent;
 pub mod control;
 pub mod maps;
 pub mod route;

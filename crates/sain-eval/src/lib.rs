@@ -1,5 +1,6 @@
 //! Evaluation: IIGN metrics, episode runs, records and reports.
 
+pub mod agent_run;
 pub mod metrics;
 pub mod outcome;
 

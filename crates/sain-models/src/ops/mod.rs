@@ -12,6 +12,7 @@ mod bundle;
 mod language;
 mod operation;
 mod perception;
+mod shared;
 mod vlm;
 
 pub use bundle::ModelSet;

@@ -1,0 +1,218 @@
+//! The paper's variants as named presets: baselines, dialogue budgets and module ablations.
+
+use super::budget::QuestionBudget;
+use super::config::{AgentConfig, Policy, VerifierKind};
+
+/// A named variant and what it is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Preset {
+    /// The name used on the command line and in records (`sain-d`).
+    pub name: &'static str,
+    /// The row label the paper uses (`SAIN-D`).
+    pub label: &'static str,
+    /// One line on what it changes.
+    pub summary: &'static str,
+}
+
+/// Every preset, in the order of the paper's tables.
+pub const PRESETS: [Preset; 14] = [
+    Preset {
+        name: "fbe",
+        label: "FBE",
+        summary: "nearest frontier, stop at the first detection of the category",
+    },
+    Preset {
+        name: "vlfm",
+        label: "VLFM",
+        summary: "value-map frontier ranking, stop at the first detection",
+    },
+    Preset {
+        name: "sain-d0",
+        label: "SAIN-D0",
+        summary: "SAIN without dialogue, budget (0,0,0)",
+    },
+    Preset {
+        name: "sain-d1",
+        label: "SAIN-D1",
+        summary: "SAIN with one information question, budget (1,0,0)",
+    },
+    Preset {
+        name: "sain-d",
+        label: "SAIN-D",
+        summary: "SAIN with budget (1,inf,inf)",
+    },
+    Preset {
+        name: "info-only",
+        label: "Info Only",
+        summary: "budget (1,0,0)",
+    },
+    Preset {
+        name: "info-route",
+        label: "Info+Route",
+        summary: "budget (1,3,0)",
+    },
+    Preset {
+        name: "info-disamb",
+        label: "Info+Disamb",
+        summary: "budget (1,0,3)",
+    },
+    Preset {
+        name: "balanced",
+        label: "Balanced",
+        summary: "budget (1,1,1)",
+    },
+    Preset {
+        name: "no-similarity-verifier",
+        label: "w/o Similarity Verifier",
+        summary:
+            "SAIN-D with a direct yes/uncertain/no VLM prompt instead of the similarity verifier",
+    },
+    Preset {
+        name: "no-room",
+        label: "w/o Room Bonus",
+        summary: "SAIN-D without the room prior M_room",
+    },
+    Preset {
+        name: "no-route",
+        label: "w/o Route Bonus",
+        summary: "SAIN-D without the route mask M_route",
+    },
+    Preset {
+        name: "no-history",
+        label: "w/o History Bonus",
+        summary: "SAIN-D without the history mask M_hist",
+    },
+    Preset {
+        name: "no-vqa-filter",
+        label: "w/o VQA Filter",
+        summary: "SAIN-D without the entropy-aware VQA gate",
+    },
+];
+
+/// An unknown preset name.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown variant `{name}`; known variants: {known}")]
+pub struct UnknownPreset {
+    /// The name asked for.
+    pub name: String,
+    /// The known names, comma separated.
+    pub known: String,
+}
+
+/// The preset called `name`, if any.
+pub fn find_preset(name: &str) -> Option<&'static Preset> {
+    PRESETS.iter().find(|p| p.name == name)
+}
+
+/// The configuration of the preset called `name`.
+pub fn preset_config(name: &str) -> Result<AgentConfig, UnknownPreset> {
+    let sain = |budget: QuestionBudget| {
+        let mut c = AgentConfig::default();
+        c.dialogue.budget = budget;
+        c
+    };
+    let sain_d = || sain(QuestionBudget::new(Some(1), None, None));
+    let baseline = |policy: Policy| {
+        let mut c = sain(QuestionBudget::none());
+        c.policy = policy;
+        c.perception.gate = None;
+        c.scoring = c.scoring.with_bonuses(false, false, false);
+        c
+    };
+    let config = match name {
+        "fbe" => baseline(Policy::Fbe),
+        "vlfm" => baseline(Policy::Vlfm),
+        "sain-d0" => sain(QuestionBudget::none()),
+        "sain-d1" | "info-only" => sain(QuestionBudget::new(Some(1), Some(0), Some(0))),
+        "sain-d" => sain_d(),
+        "info-route" => sain(QuestionBudget::new(Some(1), Some(3), Some(0))),
+        "info-disamb" => sain(QuestionBudget::new(Some(1), Some(0), Some(3))),
+        "balanced" => sain(QuestionBudget::new(Some(1), Some(1), Some(1))),
+        "no-similarity-verifier" => {
+            let mut c = sain_d();
+            c.perception.verifier = VerifierKind::Direct;
+            c
+        }
+        "no-room" => {
+            let mut c = sain_d();
+            c.scoring.room_bonus = false;
+            c
+        }
+        "no-route" => {
+            let mut c = sain_d();
+            c.scoring.route_bonus = false;
+            c
+        }
+        "no-history" => {
+            let mut c = sain_d();
+            c.scoring.history_bonus = false;
+            c
+        }
+        "no-vqa-filter" => {
+            let mut c = sain_d();
+            c.perception.gate = None;
+            c
+        }
+        _ => {
+            return Err(UnknownPreset {
+                name: name.to_string(),
+                known: PRESETS
+                    .iter()
+                    .map(|p| p.name)
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+        }
+    };
+    Ok(config)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use sain_types::QuestionKind;
+
+    #[test]
+    fn every_preset_builds_a_valid_config() {
+        for p in PRESETS {
+            let c = preset_config(p.name).unwrap();
+            c.validate().unwrap();
+        }
+        assert!(preset_config("sain-x")
+            .unwrap_err()
+            .known
+            .contains("sain-d"));
+    }
+
+    #[test]
+    fn presets_set_the_papers_budgets_and_switches() {
+        assert_eq!(
+            preset_config("sain-d").unwrap().dialogue.budget.label(),
+            "(1,inf,inf)"
+        );
+        assert_eq!(
+            preset_config("info-route").unwrap().dialogue.budget.label(),
+            "(1,3,0)"
+        );
+        assert_eq!(
+            preset_config("balanced").unwrap().dialogue.budget.label(),
+            "(1,1,1)"
+        );
+        let d0 = preset_config("sain-d0").unwrap();
+        assert!(!d0.dialogue.budget.allows(QuestionKind::Information));
+        assert!(!preset_config("no-route").unwrap().scoring.route_bonus);
+        assert!(preset_config("no-vqa-filter")
+            .unwrap()
+            .perception
+            .gate
+            .is_none());
+        assert_eq!(preset_config("fbe").unwrap().policy, Policy::Fbe);
+        assert_eq!(
+            preset_config("no-similarity-verifier")
+                .unwrap()
+                .perception
+                .verifier,
+            VerifierKind::Direct
+        );
+    }
+}

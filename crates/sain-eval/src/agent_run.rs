@@ -1,0 +1,134 @@
+//! Runs one episode of an agent variant in the built-in world with the built-in models.
+//!
+//! This is where agent, models and world meet: each new frame's ground truth is published to
+//! the built-in perception (which alone may read it), the agent gets only the observation,
+//! and every model call is counted.
+
+use std::sync::Arc;
+
+use sain_core::agent::{
+    preset_config, AgentConfig, AgentError, QuestionMarker, SainAgent, StepTrace,
+};
+use sain_models::{BuiltinLanguage, CostMeter, Counted, ModelSet};
+use sain_perception_sim::{FrameTruth, SimPerception, SimPerceptionConfig};
+use sain_sim::episode::Episode;
+use sain_sim::world::{EpisodeLog, EpisodeWorld, WorldConfig, WorldError};
+
+/// Why an agent episode could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum AgentRunError {
+    /// Unknown variant name.
+    #[error(transparent)]
+    UnknownVariant(#[from] sain_core::agent::UnknownPreset),
+    /// The world refused the episode or an action.
+    #[error("world: {0}")]
+    World(#[from] WorldError),
+    /// The agent failed.
+    #[error("agent: {0}")]
+    Agent(#[from] AgentError),
+    /// The built-in perception settings are out of range.
+    #[error("built-in perception settings: {0}")]
+    Perception(String),
+    /// The agent asked questions without ever acting.
+    #[error("the agent asked {0} questions in a row without acting")]
+    EndlessQuestions(u32),
+}
+
+/// What to keep from a run.
+#[derive(Debug, Clone, Default)]
+pub struct RunOptions {
+    /// Built-in perception settings (its seed is mixed with the episode's house seed).
+    pub perception: SimPerceptionConfig,
+    /// Keep every step's trace.
+    pub keep_traces: bool,
+}
+
+/// The outcome of one agent episode.
+pub struct AgentRun {
+    /// The world's log (what the metrics are computed from).
+    pub log: EpisodeLog,
+    /// Model calls made.
+    pub model_calls: u64,
+    /// Per-step traces (when asked for).
+    pub traces: Vec<StepTrace>,
+    /// The questions with where they were asked.
+    pub questions: Vec<QuestionMarker>,
+    /// The agent at the end, with its maps.
+    pub agent: SainAgent,
+}
+
+/// Consecutive questions allowed without a counted action.
+const MAX_QUESTIONS_IN_A_ROW: u32 = 50;
+
+/// Runs `episode` with the preset called `variant`.
+pub fn run_variant(
+    episode: &Episode,
+    variant: &str,
+    world: &WorldConfig,
+    options: &RunOptions,
+) -> Result<AgentRun, AgentRunError> {
+    run_agent(episode, preset_config(variant)?, world, options)
+}
+
+/// Runs `episode` with an agent built from `config`.
+pub fn run_agent(
+    episode: &Episode,
+    config: AgentConfig,
+    world_config: &WorldConfig,
+    options: &RunOptions,
+) -> Result<AgentRun, AgentRunError> {
+    let mut world = EpisodeWorld::new(episode, world_config)?;
+    let mut perception_config = options.perception.clone();
+    perception_config.seed ^= episode.house_seed.rotate_left(17);
+    let sim = Arc::new(
+        SimPerception::new(
+            Arc::clone(world.house()),
+            world_config.camera,
+            perception_config,
+        )
+        .map_err(|e| AgentRunError::Perception(e.to_string()))?,
+    );
+    let meter = Arc::new(CostMeter::new());
+    let models = ModelSet::new(
+        Arc::new(Counted::new(Arc::clone(&sim), Arc::clone(&meter))),
+        Arc::new(Counted::new(Arc::clone(&sim), Arc::clone(&meter))),
+        Arc::new(Counted::new(BuiltinLanguage::new(), Arc::clone(&meter))),
+    );
+    let mut agent = SainAgent::new(config, models)?;
+    agent.reset(&episode.instruction)?;
+    let mut observation = world.reset();
+    let mut published = None;
+    let mut traces = Vec::new();
+    let mut questions_in_a_row = 0;
+    while !world.is_done() {
+        if published != Some(world.frame_id()) {
+            sim.publish(FrameTruth::new(
+                world.frame_id(),
+                world.frame(),
+                world.pose_in_world(),
+            ));
+            published = Some(world.frame_id());
+        }
+        let step = agent.step(&observation)?;
+        if step.action.is_counted_step() {
+            questions_in_a_row = 0;
+        } else {
+            questions_in_a_row += 1;
+            if questions_in_a_row > MAX_QUESTIONS_IN_A_ROW {
+                return Err(AgentRunError::EndlessQuestions(questions_in_a_row));
+            }
+        }
+        let outcome = world.step(&step.action)?;
+        if options.keep_traces {
+            traces.push(step.trace);
+        }
+        observation = outcome.observation;
+    }
+    Ok(AgentRun {
+        log: world.log().clone(),
+        model_calls: meter.snapshot().total().calls,
+        traces,
+        questions: agent.questions().to_vec(),
+        agent,
+    })
+}
