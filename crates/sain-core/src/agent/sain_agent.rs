@@ -22,10 +22,12 @@ use crate::maps::{
     DepthFrame, MapError, NodeKind, ObjectId, ObjectMap, ObstacleMap, RoomId, RoomLabel, RoomMap,
     TopologicalGraph, ValueMap,
 };
+use crate::route::heading::{agrees_with, heading_path, stated_first_turn_rad, stated_length_m};
 use crate::route::{ground_route_answer, RouteContext, RouteMemory};
 use crate::scoring::{
     score_frontiers, FrontierPriors, FrontierRanking, HistoryField, RoomMask, RouteMask,
 };
+use sain_models::builtin::lexicon::Lexicon;
 
 /// Why the agent could not go on.
 #[derive(Debug, thiserror::Error)]
@@ -98,6 +100,7 @@ struct Episode {
     room_relevance: Option<Vec<(String, f64)>>,
     pending_visit: Option<PendingVisit>,
     trajectory_in_odom_m: Vec<DVec2>,
+    start_question_tried: bool,
     stopped: bool,
 }
 
@@ -172,6 +175,7 @@ impl SainAgent {
             room_relevance: None,
             pending_visit: None,
             trajectory_in_odom_m: Vec::new(),
+            start_question_tried: false,
             stopped: false,
         });
         Ok(())
@@ -262,9 +266,17 @@ impl SainAgent {
                 );
             }
         }
+        // At the episode start the information question comes before any verification.
+        let first_info = !ep.start_question_tried
+            && config.policy == Policy::Sain
+            && ep
+                .dialogue
+                .ledger
+                .can_ask(QuestionKind::Information, &config.dialogue.budget);
+        ep.start_question_tried = true;
         // 3. A new frame: maps and candidates.
         let mut seen: Vec<ObjectId> = Vec::new();
-        if ep.last_frame_id != Some(obs.frame_id) {
+        if ep.last_frame_id != Some(obs.frame_id) && !first_info {
             ep.last_frame_id = Some(obs.frame_id);
             ep.trajectory_in_odom_m.push(pose.position_m);
             let report = integrate_frame(ep, config, models, obs)?;
@@ -278,7 +290,16 @@ impl SainAgent {
         }
         trace.frontier_count = ep.maps.obstacles.frontiers().len();
         // 4. A question?
-        if let Some(q) = choose_question(ep, config, &pose, obs.step_index, &seen) {
+        let plan = if first_info {
+            Some(QuestionPlan {
+                kind: QuestionKind::Information,
+                candidate: None,
+                node_in_odom_m: None,
+            })
+        } else {
+            choose_question(ep, config, &pose, obs.step_index, &seen)
+        };
+        if let Some(q) = plan {
             match ep.dialogue.phrase(models.language.as_ref(), q.kind) {
                 Ok(text) => {
                     ep.dialogue.ledger.record(q.kind);
@@ -645,28 +666,54 @@ fn compile_answer(
                 &config.route,
             );
             ep.maps.graph = Some(graph);
-            match result {
-                Ok(g) => {
-                    let path_id = g.selected.id.0;
-                    let reason = g.reason.clone();
-                    let id = ep.maps.route.start(g.selected, &config.route);
-                    let session = ep.maps.route.sessions().get(id.0 as usize)?;
-                    let corridor = session.corridor.centreline_in_odom_m.clone();
-                    let history = session.history_corridor.centreline_in_odom_m.clone();
-                    ep.maps.route_mask.set_corridor(&corridor, &config.scoring);
-                    ep.maps.history.add_corridor(&history, &config.scoring);
-                    ep.exploration.goal = None;
-                    ep.motion.clear_goal();
-                    Some(AnswerEffect::Route {
-                        path_id,
-                        reason,
-                        corridor_length_m: session.corridor.length_m(),
+            // The answer's first heading decides when no graph path agrees with it.
+            let lexicon = Lexicon::new();
+            let stated = stated_first_turn_rad(&lexicon, answer);
+            let length_m = stated_length_m(&lexicon, answer)
+                .unwrap_or(config.route.default_target_length_m)
+                .clamp(2.0, config.route.max_path_length_m.max(2.0));
+            let (path, reason) = match (result, stated) {
+                (Ok(g), stated) => {
+                    let path_turn = g
+                        .selected_description()
+                        .and_then(|d| d.cues.as_ref())
+                        .map(|c| c.initial_turn_rad);
+                    match (stated, path_turn) {
+                        (Some(s), Some(t)) if !agrees_with(s, t) => (
+                            heading_path(pose, s, length_m),
+                            format!(
+                                "no graph path starts the stated way ({:.0} deg; the matcher's pick turns {:.0} deg): a corridor along the stated heading",
+                                s.to_degrees(),
+                                t.to_degrees()
+                            ),
+                        ),
+                        _ => (g.selected, g.reason),
+                    }
+                }
+                (Err(e), Some(s)) => (
+                    heading_path(pose, s, length_m),
+                    format!("{e}: a corridor along the stated heading"),
+                ),
+                (Err(e), None) => {
+                    return Some(AnswerEffect::RouteUngrounded {
+                        reason: e.to_string(),
                     })
                 }
-                Err(e) => Some(AnswerEffect::RouteUngrounded {
-                    reason: e.to_string(),
-                }),
-            }
+            };
+            let path_id = path.id.0;
+            let id = ep.maps.route.start(path, &config.route);
+            let session = ep.maps.route.sessions().get(id.0 as usize)?;
+            let corridor = session.corridor.centreline_in_odom_m.clone();
+            let history = session.history_corridor.centreline_in_odom_m.clone();
+            ep.maps.route_mask.set_corridor(&corridor, &config.scoring);
+            ep.maps.history.add_corridor(&history, &config.scoring);
+            ep.exploration.goal = None;
+            ep.motion.clear_goal();
+            Some(AnswerEffect::Route {
+                path_id,
+                reason,
+                corridor_length_m: session.corridor.length_m(),
+            })
         }
     }
 }

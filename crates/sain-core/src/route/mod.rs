@@ -19,6 +19,7 @@ pub mod corridor;
 pub mod describe;
 pub mod error;
 pub mod grounding;
+pub mod heading;
 pub mod polyline;
 pub mod proposals;
 pub mod ranking;
