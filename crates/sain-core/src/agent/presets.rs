@@ -89,6 +89,10 @@ pub const PRESETS: [Preset; 14] = [
     },
 ];
 
+/// Detector score the baselines need before they stop at a detection: without a gate or a
+/// verifier, a lower threshold lets single spurious boxes end most episodes within the spin.
+pub const BASELINE_MIN_DETECTION_SCORE: f32 = 0.5;
+
 /// An unknown preset name.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("unknown variant `{name}`; known variants: {known}")]
@@ -116,6 +120,7 @@ pub fn preset_config(name: &str) -> Result<AgentConfig, UnknownPreset> {
         let mut c = sain(QuestionBudget::none());
         c.policy = policy;
         c.perception.gate = None;
+        c.perception.min_detection_score = BASELINE_MIN_DETECTION_SCORE;
         c.scoring = c.scoring.with_bonuses(false, false, false);
         c
     };
