@@ -1,5 +1,6 @@
 //! The `sain` command-line tool: thin wrappers over the workspace's libraries.
 
+mod canvas;
 mod commands;
 mod config;
 mod frames_folder;
@@ -35,6 +36,8 @@ enum Command {
     Render(commands::render::RenderArgs),
     /// Play a list of actions and questions in one episode; prints answers and metrics.
     Play(commands::play::PlayArgs),
+    /// Run one episode with an agent variant; prints the dialogue and metrics, draws the maps.
+    Run(commands::run::RunArgs),
     /// Export an episode's frames (depth .npy, RGB PNG, pose and intrinsics JSON).
     Frames(commands::frames::FramesArgs),
     /// Rebuild every SAIN map from a folder of frames and draw them.
@@ -67,6 +70,7 @@ fn main() -> ExitCode {
         Command::Episodes(cmd) => commands::episodes::run(cmd, &config),
         Command::Render(args) => commands::render::run(args, &config),
         Command::Play(args) => commands::play::run(args, &config),
+        Command::Run(args) => commands::run::run(args, &config),
         Command::Frames(args) => commands::frames::run(args, &config),
         Command::Maps(args) => commands::maps::run(args),
         Command::Models(cmd) => commands::models::run(cmd, &config),

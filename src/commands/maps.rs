@@ -19,6 +19,7 @@ use sain_core::{
 };
 use serde::Serialize;
 
+use crate::canvas::{heat, id_colour, Canvas};
 use crate::frames_folder::{f32_bytes, npy, FramesFolder};
 
 /// Where each frame's image-text score for the value map comes from.
@@ -324,96 +325,6 @@ struct Maps<'a> {
     graph: Option<&'a TopologicalGraph>,
     rooms: &'a RoomMap,
     objects: &'a ObjectMap,
-}
-
-/// An RGB picture of a window of the map, one pixel per cell, `+y` up.
-struct Canvas {
-    geometry: GridGeometry,
-    rgb: Vec<u8>,
-}
-
-impl Canvas {
-    fn new(geometry: GridGeometry) -> Self {
-        Self {
-            rgb: vec![0; geometry.cell_count() * 3],
-            geometry,
-        }
-    }
-
-    fn width(&self) -> u32 {
-        self.geometry.width_cells
-    }
-
-    fn height(&self) -> u32 {
-        self.geometry.height_cells
-    }
-
-    /// Odometry position of the centre of pixel `(px, py)`.
-    fn odom_of_pixel(&self, px: u32, py: u32) -> DVec2 {
-        let row = self.height().saturating_sub(1).saturating_sub(py);
-        self.geometry.odom_from_cell(CellIndex::new(px, row))
-    }
-
-    fn set_pixel(&mut self, px: i64, py: i64, c: [u8; 3]) {
-        if px < 0 || py < 0 || px >= self.width() as i64 || py >= self.height() as i64 {
-            return;
-        }
-        let i = (py as usize * self.width() as usize + px as usize) * 3;
-        if let Some(s) = self.rgb.get_mut(i..i + 3) {
-            s.copy_from_slice(&c);
-        }
-    }
-
-    /// Paints a square of side `2 r + 1` pixels at an odometry point.
-    fn dot(&mut self, p: DVec2, r: i64, c: [u8; 3]) {
-        let q = (p - self.geometry.origin_in_odom_m) / self.geometry.resolution_m;
-        let (cx, cy) = (
-            q.x.floor() as i64,
-            self.height() as i64 - 1 - q.y.floor() as i64,
-        );
-        for dy in -r..=r {
-            for dx in -r..=r {
-                self.set_pixel(cx + dx, cy + dy, c);
-            }
-        }
-    }
-
-    /// Sets every pixel from a function of its odometry position.
-    fn fill(&mut self, f: impl Fn(DVec2) -> [u8; 3]) {
-        for py in 0..self.height() {
-            for px in 0..self.width() {
-                let c = f(self.odom_of_pixel(px, py));
-                self.set_pixel(px as i64, py as i64, c);
-            }
-        }
-    }
-
-    fn save(&self, path: &Path) -> Result<()> {
-        let img = image::RgbImage::from_raw(self.width(), self.height(), self.rgb.clone())
-            .context("canvas buffer has the wrong size")?;
-        img.save(path)
-            .with_context(|| format!("writing {}", path.display()))
-    }
-}
-
-/// A distinct colour per id.
-fn id_colour(id: u32) -> [u8; 3] {
-    let mut h = id.wrapping_add(1).wrapping_mul(2_654_435_761);
-    h ^= h >> 15;
-    [
-        (h & 0xff) as u8 | 0x40,
-        ((h >> 8) & 0xff) as u8 | 0x40,
-        ((h >> 16) & 0xff) as u8 | 0x40,
-    ]
-}
-
-/// Blue (0) to red (1) through green.
-fn heat(t: f32) -> [u8; 3] {
-    let t = t.clamp(0.0, 1.0);
-    let r = (255.0 * (2.0 * t).min(1.0)) as u8;
-    let g = (255.0 * (1.0 - (2.0 * t - 1.0).abs())) as u8;
-    let b = (255.0 * (1.0 - 2.0 * t).max(0.0)) as u8;
-    [r, g, b]
 }
 
 fn base_colour(obstacles: &ObstacleMap, p: DVec2) -> [u8; 3] {

@@ -8,6 +8,7 @@ pub mod models;
 pub mod perception;
 pub mod play;
 pub mod render;
+pub mod run;
 
 use std::path::Path;
 
