@@ -31,8 +31,8 @@ pub struct CandidateNotes {
     pub frames_seen: usize,
     /// Whether a disambiguation question was asked about it.
     pub asked: bool,
-    /// Visits to its verification waypoint.
-    pub waypoint_visits: u32,
+    /// Visits to its verification waypoint that failed (no path, or too slow).
+    pub failed_visits: u32,
     /// Whether the agent gave up on resolving it (pending, budget spent, re-observed).
     pub exhausted: bool,
 }

@@ -41,8 +41,8 @@ pub struct DialogueConfig {
     /// Fewer known target attributes than this make the facts "insufficient": another
     /// information question is asked while the budget allows.
     pub min_known_attributes: usize,
-    /// A disambiguation question needs the pending candidate within this distance, metres
-    /// (the oracle answers "yes" only within 3 m).
+    /// A disambiguation question needs the pending candidate within this straight-line
+    /// distance, metres (the oracle answers "yes" only within 3 m of walking, so a margin).
     pub disambiguation_range_m: f64,
     /// ... and seen in at least this many frames ("stable across frames").
     pub disambiguation_min_frames: usize,
@@ -54,6 +54,13 @@ pub struct DialogueConfig {
     pub route_min_gap_steps: u32,
     /// No route question while a route session is active.
     pub route_waits_for_session_end: bool,
+    /// A route session not completed within `2 x corridor length / step + this` counted
+    /// steps expires (its end may be unreachable).
+    pub route_session_slack_steps: u32,
+    /// When the matcher's path does not start the way the answer says (the graph covers
+    /// explored space only), use a straight corridor along the stated heading instead.
+    /// An addition to the paper's grounding; `false` keeps p* as the matcher chose it.
+    pub heading_fallback: bool,
 }
 
 impl Default for DialogueConfig {
@@ -61,12 +68,14 @@ impl Default for DialogueConfig {
         Self {
             budget: QuestionBudget::default(),
             min_known_attributes: 2,
-            disambiguation_range_m: 3.0,
+            disambiguation_range_m: 2.5,
             disambiguation_min_frames: 2,
             branch_radius_m: 1.0,
             queried_node_radius_m: 2.5,
             route_min_gap_steps: 15,
             route_waits_for_session_end: true,
+            route_session_slack_steps: 20,
+            heading_fallback: true,
         }
     }
 }
@@ -137,8 +146,8 @@ pub struct MapsConfig {
     pub graph: GraphConfig,
     /// Room map.
     pub room: RoomMapConfig,
-    /// The graph and room maps are rebuilt every this many counted steps (and before a route
-    /// question).
+    /// The graph and room maps are rebuilt every this many counted steps (and the graph again
+    /// when a route answer is grounded).
     pub refresh_every_steps: u32,
     /// Radius of the neighbourhood of a frontier read for `s_val`, metres.
     pub frontier_radius_m: f64,
@@ -169,8 +178,11 @@ pub struct ExplorationConfig {
     pub blacklist_radius_m: f64,
     /// A new frontier replaces the current goal only when it scores this many times higher.
     pub switch_ratio: f64,
-    /// Counted steps spent on one frontier goal before it is blacklisted.
-    pub max_steps_per_goal: u32,
+    /// A frontier goal is blacklisted after this many counted steps without getting 0.25 m
+    /// closer to it.
+    pub no_progress_steps: u32,
+    /// Counted steps allowed for one visit to a pending candidate's waypoint.
+    pub max_steps_per_visit: u32,
 }
 
 impl Default for ExplorationConfig {
@@ -180,7 +192,8 @@ impl Default for ExplorationConfig {
             frontier_reached_m: 0.5,
             blacklist_radius_m: 0.75,
             switch_ratio: 1.15,
-            max_steps_per_goal: 80,
+            no_progress_steps: 40,
+            max_steps_per_visit: 60,
         }
     }
 }
@@ -288,6 +301,23 @@ impl AgentConfig {
         )?;
         if !(self.exploration.switch_ratio.is_finite() && self.exploration.switch_ratio >= 1.0) {
             return Err(wrap("exploration.switch_ratio", "must be at least 1"));
+        }
+        if self.exploration.no_progress_steps == 0 {
+            return Err(wrap("exploration.no_progress_steps", "must be at least 1"));
+        }
+        if !(self.perception.reverify_closer_m.is_finite()
+            && self.perception.reverify_closer_m >= 0.0)
+        {
+            return Err(wrap("perception.reverify_closer_m", "must be 0 or more"));
+        }
+        let half_turn_deg = self.control.controller.turn_deg / 2.0;
+        if self.control.approach.facing_tolerance_deg < half_turn_deg {
+            return Err(wrap(
+                "control.approach.facing_tolerance_deg",
+                format!(
+                    "must be at least half a turn ({half_turn_deg} deg), or facing a candidate never ends"
+                ),
+            ));
         }
         if self.maps.refresh_every_steps == 0 {
             return Err(wrap("maps.refresh_every_steps", "must be at least 1"));

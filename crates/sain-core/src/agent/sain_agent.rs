@@ -22,7 +22,9 @@ use crate::maps::{
     DepthFrame, MapError, NodeKind, ObjectId, ObjectMap, ObstacleMap, RoomId, RoomLabel, RoomMap,
     TopologicalGraph, ValueMap,
 };
-use crate::route::heading::{agrees_with, heading_path, stated_first_turn_rad, stated_length_m};
+use crate::route::heading::{
+    agrees_with, heading_path, stated_heading, StatedHeading, HEADING_PATH_ID,
+};
 use crate::route::{ground_route_answer, RouteContext, RouteMemory};
 use crate::scoring::{
     score_frontiers, FrontierPriors, FrontierRanking, HistoryField, RoomMask, RouteMask,
@@ -84,6 +86,15 @@ struct PendingVisit {
     candidate: ObjectId,
     waypoint_in_odom_m: DVec2,
     facing_yaw_rad: f64,
+    started_at_step: u32,
+}
+
+/// Progress towards the current frontier goal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct GoalProgress {
+    goal_in_odom_m: DVec2,
+    best_distance_m: f64,
+    best_at_step: u32,
 }
 
 struct Episode {
@@ -99,6 +110,10 @@ struct Episode {
     room_votes: BTreeMap<RoomId, (Vec<f64>, u32)>,
     room_relevance: Option<Vec<(String, f64)>>,
     pending_visit: Option<PendingVisit>,
+    goal_progress: Option<GoalProgress>,
+    approach_target: Option<ObjectId>,
+    approach_failures: u32,
+    route_started_step: u32,
     trajectory_in_odom_m: Vec<DVec2>,
     start_question_tried: bool,
     stopped: bool,
@@ -174,6 +189,10 @@ impl SainAgent {
             room_votes: BTreeMap::new(),
             room_relevance: None,
             pending_visit: None,
+            goal_progress: None,
+            approach_target: None,
+            approach_failures: 0,
+            route_started_step: 0,
             trajectory_in_odom_m: Vec::new(),
             start_question_tried: false,
             stopped: false,
@@ -255,15 +274,8 @@ impl SainAgent {
         if let Some(q) = ep.dialogue.awaiting.take() {
             if let Some(answer) = &obs.answer {
                 ep.dialogue.note_answer(answer);
-                trace.answer_effect = compile_answer(
-                    ep,
-                    config,
-                    models,
-                    &q,
-                    answer,
-                    &pose,
-                    &mut trace.model_errors,
-                );
+                trace.answer_effect =
+                    compile_answer(ep, config, models, &q, answer, obs, &mut trace.model_errors);
             }
         }
         // At the episode start the information question comes before any verification.
@@ -285,6 +297,16 @@ impl SainAgent {
             trace.model_errors.extend(report.errors);
             seen = report.seen;
             if ep.maps.route.update(pose.position_m).is_some() {
+                ep.maps.route_mask.clear();
+            }
+            // A session whose end is never reached expires.
+            let expiry = ep.maps.route.active().map(|s| {
+                let steps = 2.0 * s.corridor.length_m() / config.control.controller.step_m;
+                ep.route_started_step
+                    .saturating_add(steps.min(1e6) as u32)
+                    .saturating_add(config.dialogue.route_session_slack_steps)
+            });
+            if expiry.is_some_and(|last| obs.step_index > last) && ep.maps.route.expire() {
                 ep.maps.route_mask.clear();
             }
         }
@@ -605,9 +627,11 @@ fn compile_answer(
     models: &ModelSet,
     question: &AwaitingAnswer,
     answer: &str,
-    pose: &Pose2,
+    obs: &Observation,
     errors: &mut Vec<String>,
 ) -> Option<AnswerEffect> {
+    let pose = &obs.odom_pose;
+    let step_index = obs.step_index;
     match question.kind {
         QuestionKind::Information => {
             if let Err(e) =
@@ -667,11 +691,19 @@ fn compile_answer(
             );
             ep.maps.graph = Some(graph);
             // The answer's first heading decides when no graph path agrees with it.
-            let lexicon = Lexicon::new();
-            let stated = stated_first_turn_rad(&lexicon, answer);
-            let length_m = stated_length_m(&lexicon, answer)
-                .unwrap_or(config.route.default_target_length_m)
-                .clamp(2.0, config.route.max_path_length_m.max(2.0));
+            let stated = if config.dialogue.heading_fallback {
+                stated_heading(&Lexicon::new(), answer)
+            } else {
+                None
+            };
+            let along_heading = |s: &StatedHeading| {
+                let length_m = s
+                    .first_leg_m
+                    .unwrap_or(config.route.default_target_length_m)
+                    .clamp(1.5, config.route.max_path_length_m.max(1.5));
+                let length_m = free_length_m(&ep.maps.obstacles, pose, s.turn_rad, length_m);
+                heading_path(pose, s.turn_rad, length_m)
+            };
             let (path, reason) = match (result, stated) {
                 (Ok(g), stated) => {
                     let path_turn = g
@@ -679,11 +711,12 @@ fn compile_answer(
                         .and_then(|d| d.cues.as_ref())
                         .map(|c| c.initial_turn_rad);
                     match (stated, path_turn) {
-                        (Some(s), Some(t)) if !agrees_with(s, t) => (
-                            heading_path(pose, s, length_m),
+                        (Some(s), Some(t)) if !agrees_with(&s, t) => (
+                            along_heading(&s),
                             format!(
-                                "no graph path starts the stated way ({:.0} deg; the matcher's pick turns {:.0} deg): a corridor along the stated heading",
-                                s.to_degrees(),
+                                "no graph path starts the stated way ({}, {:.0} deg; the matcher's pick turns {:.0} deg): a corridor along the stated heading",
+                                s.heading.name(),
+                                s.turn_rad.to_degrees(),
                                 t.to_degrees()
                             ),
                         ),
@@ -691,7 +724,7 @@ fn compile_answer(
                     }
                 }
                 (Err(e), Some(s)) => (
-                    heading_path(pose, s, length_m),
+                    along_heading(&s),
                     format!("{e}: a corridor along the stated heading"),
                 ),
                 (Err(e), None) => {
@@ -700,8 +733,9 @@ fn compile_answer(
                     })
                 }
             };
-            let path_id = path.id.0;
+            let path_id = (path.id != HEADING_PATH_ID).then_some(path.id.0);
             let id = ep.maps.route.start(path, &config.route);
+            ep.route_started_step = step_index;
             let session = ep.maps.route.sessions().get(id.0 as usize)?;
             let corridor = session.corridor.centreline_in_odom_m.clone();
             let history = session.history_corridor.centreline_in_odom_m.clone();
@@ -716,6 +750,24 @@ fn compile_answer(
             })
         }
     }
+}
+
+/// How far a straight line from the agent along `turn_rad` runs before its first obstacle
+/// cell, up to `length_m` (at least 1 m), metres.
+fn free_length_m(map: &ObstacleMap, pose: &Pose2, turn_rad: f64, length_m: f64) -> f64 {
+    let dir = DVec2::from_angle(pose.yaw_rad + turn_rad);
+    let g = map.geometry();
+    let step = g.resolution_m.max(0.01);
+    let mut d = step;
+    while d <= length_m {
+        if let Some(c) = g.cell_from_odom(pose.position_m + dir * d) {
+            if map.is_obstacle(c) {
+                return (d - step).max(1.0);
+            }
+        }
+        d += step;
+    }
+    length_m
 }
 
 /// Share of unexplored cells in a square of half-side `radius_m` around a point (sampled
@@ -741,13 +793,13 @@ fn unexplored_fraction(map: &ObstacleMap, centre_in_odom_m: DVec2, radius_m: f64
     }
 }
 
-fn candidate_goal(point: DVec2, candidate: ObjectId) -> Option<GoalTrace> {
-    Some(GoalTrace {
+fn candidate_goal(point: DVec2, candidate: ObjectId) -> GoalTrace {
+    GoalTrace {
         point_in_odom_m: point,
         score: None,
         factors: None,
         candidate: Some(candidate),
-    })
+    }
 }
 
 /// Target-oriented execution and exploration: recovery, the initial spin, approach of a
@@ -766,13 +818,22 @@ fn choose_action(
         return (Phase::Spin, Action::TurnLeft, None);
     }
     let here = pose.position_m;
-    // Confirmed: point-goal navigation and the stop rule.
-    if let Some((id, _)) = ep
-        .candidates
-        .with_label(CandidateLabel::Confirmed, here)
-        .first()
-        .copied()
+    // Confirmed: point-goal navigation and the stop rule, committed to one candidate.
+    if ep
+        .approach_target
+        .is_some_and(|id| ep.candidates.label(id) != Some(CandidateLabel::Confirmed))
     {
+        ep.approach_target = None;
+    }
+    if ep.approach_target.is_none() {
+        ep.approach_target = ep
+            .candidates
+            .with_label(CandidateLabel::Confirmed, here)
+            .first()
+            .map(|(id, _)| *id);
+        ep.approach_failures = 0;
+    }
+    if let Some(id) = ep.approach_target {
         if let Some(step) = approach(ep, id, pose, step_index) {
             return (Phase::Approach, step.0, step.1);
         }
@@ -783,8 +844,9 @@ fn choose_action(
             return out;
         }
     }
-    // Frontiers.
-    for _ in 0..4 {
+    // Frontiers: try goals until one can be walked towards.
+    let attempts = ep.maps.obstacles.frontiers().len() + 1;
+    for _ in 0..attempts {
         let ranking = frontier_ranking(ep, config);
         let goal = ep.exploration.choose(
             config.policy,
@@ -795,8 +857,30 @@ fn choose_action(
             &config.exploration,
         );
         let Some(goal) = goal else { break };
-        if step_index.saturating_sub(goal.chosen_at_step) > config.exploration.max_steps_per_goal {
+        // Give up on a goal the agent has not got closer to for a while.
+        let distance = here.distance(goal.point_in_odom_m);
+        let progress = match ep.goal_progress {
+            Some(p) if p.goal_in_odom_m.distance(goal.point_in_odom_m) < 0.5 => {
+                if distance < p.best_distance_m - 0.25 {
+                    GoalProgress {
+                        goal_in_odom_m: goal.point_in_odom_m,
+                        best_distance_m: distance,
+                        best_at_step: step_index,
+                    }
+                } else {
+                    p
+                }
+            }
+            _ => GoalProgress {
+                goal_in_odom_m: goal.point_in_odom_m,
+                best_distance_m: distance,
+                best_at_step: step_index,
+            },
+        };
+        ep.goal_progress = Some(progress);
+        if step_index.saturating_sub(progress.best_at_step) > config.exploration.no_progress_steps {
             ep.exploration.blacklist_goal();
+            ep.goal_progress = None;
             continue;
         }
         let trace = Some(GoalTrace {
@@ -815,11 +899,12 @@ fn choose_action(
             MoveStep::Act(a) => return (Phase::Explore, a, trace),
             MoveStep::Arrived | MoveStep::Unreachable => {
                 ep.exploration.blacklist_goal();
+                ep.goal_progress = None;
                 ep.motion.clear_goal();
             }
         }
     }
-    // Nothing left to explore: the best unresolved candidate, else stop.
+    // Nothing left to explore: the most similar unresolved candidate, else stop.
     let fallback = ep
         .candidates
         .objects
@@ -839,6 +924,8 @@ fn choose_action(
         .map(|c| c.id);
     if let Some(id) = fallback {
         ep.candidates.set_label(id, CandidateLabel::Confirmed);
+        ep.approach_target = Some(id);
+        ep.approach_failures = 0;
         if let Some(step) = approach(ep, id, pose, step_index) {
             return (Phase::Fallback, step.0, step.1);
         }
@@ -846,24 +933,42 @@ fn choose_action(
     (Phase::Stop, Action::Stop, None)
 }
 
+/// Planning failures tolerated during an approach before the agent stops where it is.
+const MAX_APPROACH_FAILURES: u32 = 4;
+
 /// One step of the approach to a confirmed candidate; `None` if it has no points.
+///
+/// Stops within reach (see [`confirmed_step`]) or when no reachable cell is closer; a failed
+/// plan turns the agent in place (a new view, a new plan) up to [`MAX_APPROACH_FAILURES`]
+/// times before it stops.
 fn approach(
     ep: &mut Episode,
     id: ObjectId,
     pose: &Pose2,
     step_index: u32,
 ) -> Option<(Action, Option<GoalTrace>)> {
-    let points = ep.candidates.objects.get(id)?.points_in_odom_m.clone();
-    let centroid = ep.candidates.objects.get(id)?.centroid_in_odom_m;
-    let goal = candidate_goal(DVec2::new(centroid.x, centroid.y), id);
+    let candidate = ep.candidates.objects.get(id)?;
+    let points = candidate.points_in_odom_m.clone();
+    let centroid = DVec2::new(
+        candidate.centroid_in_odom_m.x,
+        candidate.centroid_in_odom_m.y,
+    );
+    let goal = Some(candidate_goal(centroid, id));
     let approach_config = ep.motion.config().approach;
-    let nav = ep
+    let failed = |ep: &mut Episode| {
+        ep.approach_failures += 1;
+        if ep.approach_failures > MAX_APPROACH_FAILURES {
+            Action::Stop
+        } else {
+            Action::TurnLeft
+        }
+    };
+    let Ok(nav) = ep
         .motion
-        .nav_grid(
-            &ep.maps.obstacles,
-            &[pose.position_m, goal?.point_in_odom_m],
-        )
-        .ok()?;
+        .nav_grid(&ep.maps.obstacles, &[pose.position_m, centroid])
+    else {
+        return Some((failed(ep), goal));
+    };
     match confirmed_step(
         ep.motion.planner_mut(),
         &nav,
@@ -871,17 +976,32 @@ fn approach(
         &points,
         &approach_config,
     ) {
-        Ok(ConfirmedStep::Stop(_)) | Err(_) => Some((Action::Stop, goal)),
+        Ok(ConfirmedStep::Stop(_)) => Some((Action::Stop, goal)),
         Ok(ConfirmedStep::Face(a)) => Some((a, goal)),
         Ok(ConfirmedStep::Navigate(path)) => match ep.motion.follow(&path, pose, step_index) {
             MoveStep::Act(a) => Some((a, goal)),
-            MoveStep::Arrived | MoveStep::Unreachable => Some((Action::Stop, goal)),
+            // The path's end is reached but the stop rule is not met: look towards it, the
+            // next step applies the rule again.
+            MoveStep::Arrived => {
+                let bearing = (centroid - pose.position_m).to_angle();
+                let tolerance = approach_config.facing_tolerance_deg.to_radians();
+                match turn_towards_yaw(pose.yaw_rad, bearing, tolerance) {
+                    Some(a) => Some((a, goal)),
+                    None => Some((failed(ep), goal)),
+                }
+            }
+            MoveStep::Unreachable => Some((failed(ep), goal)),
         },
+        Err(_) => Some((failed(ep), goal)),
     }
 }
 
+/// Failed attempts to reach a pending candidate's waypoint before the agent gives up on it.
+const MAX_VISIT_FAILURES: u32 = 2;
+
 /// Heads to the verification waypoint of the nearest unresolved pending candidate; on
-/// arrival faces it once, then gives up on it if it is still pending.
+/// arrival faces it, then gives up on it if that view did not resolve it. A waypoint that
+/// cannot be planned to, or reached within the step limit, counts as a failed visit.
 fn visit_pending(
     ep: &mut Episode,
     config: &AgentConfig,
@@ -895,6 +1015,17 @@ fn visit_pending(
             ep.pending_visit = None;
         }
     }
+    let give_up = |ep: &mut Episode, id: ObjectId, failed: bool| {
+        let notes = ep.candidates.notes.entry(id).or_default();
+        if failed {
+            notes.failed_visits += 1;
+            notes.exhausted = notes.failed_visits >= MAX_VISIT_FAILURES;
+        } else {
+            notes.exhausted = true;
+        }
+        ep.pending_visit = None;
+        ep.motion.clear_goal();
+    };
     if ep.pending_visit.is_none() {
         let next = ep
             .candidates
@@ -902,9 +1033,12 @@ fn visit_pending(
             .into_iter()
             .find(|(id, _)| ep.candidates.notes.get(id).is_none_or(|n| !n.exhausted))?;
         let id = next.0;
-        let points = ep.candidates.objects.get(id)?.points_in_odom_m.clone();
-        let centroid = ep.candidates.objects.get(id)?.centroid_in_odom_m;
-        let c2 = DVec2::new(centroid.x, centroid.y);
+        let candidate = ep.candidates.objects.get(id)?;
+        let points = candidate.points_in_odom_m.clone();
+        let c2 = DVec2::new(
+            candidate.centroid_in_odom_m.x,
+            candidate.centroid_in_odom_m.y,
+        );
         let approach_config = ep.motion.config().approach;
         let nav = ep.motion.nav_grid(&ep.maps.obstacles, &[here, c2]).ok();
         let waypoint = nav.and_then(|nav| {
@@ -923,16 +1057,21 @@ fn visit_pending(
                     candidate: id,
                     waypoint_in_odom_m: w.position_in_odom_m,
                     facing_yaw_rad: w.facing_yaw_rad,
+                    started_at_step: step_index,
                 });
             }
             None => {
-                ep.candidates.notes.entry(id).or_default().exhausted = true;
+                give_up(ep, id, true);
                 return None;
             }
         }
     }
     let v = ep.pending_visit?;
-    let goal = candidate_goal(v.waypoint_in_odom_m, v.candidate);
+    if step_index.saturating_sub(v.started_at_step) > config.exploration.max_steps_per_visit {
+        give_up(ep, v.candidate, true);
+        return None;
+    }
+    let goal = Some(candidate_goal(v.waypoint_in_odom_m, v.candidate));
     match ep.motion.step_towards(
         &ep.maps.obstacles,
         pose,
@@ -941,17 +1080,17 @@ fn visit_pending(
         step_index,
     ) {
         MoveStep::Act(a) => Some((Phase::VerifyPending, a, goal)),
-        MoveStep::Arrived | MoveStep::Unreachable => {
+        MoveStep::Unreachable => {
+            give_up(ep, v.candidate, true);
+            None
+        }
+        MoveStep::Arrived => {
             let tolerance = config.control.approach.facing_tolerance_deg.to_radians();
             if let Some(a) = turn_towards_yaw(pose.yaw_rad, v.facing_yaw_rad, tolerance) {
                 return Some((Phase::VerifyPending, a, goal));
             }
-            // Seen from the waypoint: if the frame did not resolve it, give up on it.
-            let notes = ep.candidates.notes.entry(v.candidate).or_default();
-            notes.waypoint_visits += 1;
-            notes.exhausted = true;
-            ep.pending_visit = None;
-            ep.motion.clear_goal();
+            // Seen from the waypoint: if that did not resolve it, give up on it.
+            give_up(ep, v.candidate, false);
             None
         }
     }

@@ -76,8 +76,8 @@ pub enum AnswerEffect {
     },
     /// A route answer was grounded to a path.
     Route {
-        /// Selected path id.
-        path_id: u32,
+        /// Selected graph path id (`None` for a corridor along the stated heading).
+        path_id: Option<u32>,
         /// The matcher's reason.
         reason: String,
         /// Corridor length, metres.

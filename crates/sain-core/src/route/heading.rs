@@ -1,13 +1,20 @@
 //! The answer's first heading, and a straight path along it for answers that no graph path
 //! fits (the graph covers explored space only, so "walk straight ahead into the kitchen" may
 //! point where no edge leads yet).
+//!
+//! The first heading is read with the route matcher's own parser
+//! ([`sain_models::builtin::route::route_intent`]): the word decides the class ("turn about
+//! 20 degrees to your left" is a left turn), the stated angle the direction.
 
 use glam::DVec2;
 use sain_models::builtin::lexicon::Lexicon;
-use sain_models::builtin::route::{parse_cues, Heading, RouteCue};
+use sain_models::builtin::route::{parse_cues, route_intent, Heading, RouteCue};
 use sain_types::Pose2;
 
 use super::proposals::{BranchId, PathEnd, PathId, PathProposal};
+
+/// Path id used for a straight path along the stated heading (not a graph path).
+pub const HEADING_PATH_ID: PathId = PathId(u32::MAX);
 
 /// Turn of a heading class without a stated angle, radians (CCW positive).
 fn default_turn_rad(heading: Heading) -> f64 {
@@ -19,35 +26,49 @@ fn default_turn_rad(heading: Heading) -> f64 {
     }
 }
 
-/// The first movement of a route answer as a turn from the current view (radians, CCW
-/// positive), or `None` when the answer states no direction.
-pub fn stated_first_turn_rad(lexicon: &Lexicon, answer: &str) -> Option<f64> {
-    parse_cues(lexicon, answer)
-        .into_iter()
-        .find_map(|cue| match cue {
-            RouteCue::Turn { heading, angle_rad } => {
-                Some(angle_rad.unwrap_or_else(|| default_turn_rad(heading)))
+/// The first movement of a route answer.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StatedHeading {
+    /// Its class, as the words say.
+    pub heading: Heading,
+    /// The turn from the current view, radians (CCW positive): the stated angle, else the
+    /// class's typical turn.
+    pub turn_rad: f64,
+    /// The distance of the first leg (before any later turn), metres, when stated.
+    pub first_leg_m: Option<f64>,
+}
+
+/// The first heading of a route answer, or `None` when the answer states no direction.
+pub fn stated_heading(lexicon: &Lexicon, answer: &str) -> Option<StatedHeading> {
+    let intent = route_intent(lexicon, answer, None);
+    let heading = intent.initial?;
+    let turn_rad = match intent.initial_angle_rad {
+        Some(a) if a.is_finite() && heading != Heading::Straight => a,
+        _ => default_turn_rad(heading),
+    };
+    // The first leg: distances after the initial turn, up to the next turn.
+    let mut first_leg = 0.0;
+    let mut walked = false;
+    for cue in parse_cues(lexicon, answer) {
+        match cue {
+            RouteCue::Distance { metres } if metres.is_finite() && metres > 0.0 => {
+                first_leg += metres;
+                walked = true;
             }
-            RouteCue::Straight => Some(0.0),
-            _ => None,
-        })
+            RouteCue::Turn { .. } if walked => break,
+            _ => {}
+        }
+    }
+    Some(StatedHeading {
+        heading,
+        turn_rad,
+        first_leg_m: walked.then_some(first_leg),
+    })
 }
 
-/// The walking distance a route answer states (the sum of its distances), metres.
-pub fn stated_length_m(lexicon: &Lexicon, answer: &str) -> Option<f64> {
-    let total: f64 = parse_cues(lexicon, answer)
-        .into_iter()
-        .filter_map(|cue| match cue {
-            RouteCue::Distance { metres } if metres.is_finite() && metres > 0.0 => Some(metres),
-            _ => None,
-        })
-        .sum();
-    (total > 0.0).then_some(total)
-}
-
-/// Whether a path's initial turn falls in the same heading class as the stated turn.
-pub fn agrees_with(stated_turn_rad: f64, path_turn_rad: f64) -> bool {
-    Heading::of_angle(stated_turn_rad) == Heading::of_angle(path_turn_rad)
+/// Whether a path's initial turn falls in the stated heading's class.
+pub fn agrees_with(stated: &StatedHeading, path_turn_rad: f64) -> bool {
+    Heading::of_angle(path_turn_rad) == stated.heading
 }
 
 /// A straight path from the agent along `turn_rad` from its view, `length_m` long.
@@ -55,7 +76,7 @@ pub fn heading_path(pose: &Pose2, turn_rad: f64, length_m: f64) -> PathProposal 
     let dir = DVec2::from_angle(pose.yaw_rad + turn_rad);
     let end = pose.position_m + dir * length_m;
     PathProposal {
-        id: PathId(u32::MAX),
+        id: HEADING_PATH_ID,
         first_branch: BranchId(u32::MAX),
         nodes: Vec::new(),
         polyline_in_odom_m: vec![pose.position_m, end],
@@ -70,23 +91,31 @@ mod tests {
     use super::*;
 
     #[test]
-    fn first_turns_are_read_in_order() {
+    fn the_first_heading_follows_the_words() {
         let l = Lexicon::new();
-        let t =
-            stated_first_turn_rad(&l, "Turn left about 70 degrees, then walk 2 meters").unwrap();
-        assert!((t - 70f64.to_radians()).abs() < 1e-6, "{t}");
-        let t = stated_first_turn_rad(&l, "Walk straight ahead about 3.5 meters into the kitchen")
-            .unwrap();
-        assert_eq!(t, 0.0);
-        let t = stated_first_turn_rad(&l, "Turn around and go into the kitchen").unwrap();
-        assert!(t.abs() > 2.5);
-        assert!(stated_first_turn_rad(&l, "It is in the kitchen").is_none());
-        let d = stated_length_m(
+        let s = stated_heading(&l, "Turn left about 70 degrees, then walk 2 meters").unwrap();
+        assert_eq!(s.heading, Heading::Left);
+        assert!((s.turn_rad - 70f64.to_radians()).abs() < 1e-6, "{s:?}");
+        assert_eq!(s.first_leg_m, Some(2.0));
+        // A small stated angle keeps the class of the word.
+        let s =
+            stated_heading(&l, "Turn about 20 degrees to your left, then walk 3 meters").unwrap();
+        assert_eq!(s.heading, Heading::Left);
+        let s =
+            stated_heading(&l, "Walk straight ahead about 3.5 meters into the kitchen").unwrap();
+        assert_eq!((s.heading, s.turn_rad), (Heading::Straight, 0.0));
+        // Walking first makes the first move straight; the first leg stops at the turn.
+        let s = stated_heading(
             &l,
             "Walk 2 meters, then turn right and walk about 1.5 meters",
         )
         .unwrap();
-        assert!((d - 3.5).abs() < 1e-9, "{d}");
+        assert_eq!(s.heading, Heading::Straight);
+        assert_eq!(s.first_leg_m, Some(2.0));
+        let s = stated_heading(&l, "Turn around and go into the kitchen").unwrap();
+        assert_eq!(s.heading, Heading::Around);
+        assert!(s.turn_rad.abs() > 2.5);
+        assert!(stated_heading(&l, "It is in the kitchen").is_none());
     }
 
     #[test]
@@ -95,7 +124,12 @@ mod tests {
         let p = heading_path(&pose, std::f64::consts::FRAC_PI_2, 3.0);
         let end = p.end_in_odom_m().unwrap();
         assert!((end - DVec2::new(1.0, 4.0)).length() < 1e-9);
-        assert!(agrees_with(0.1, -0.2));
-        assert!(!agrees_with(0.0, 1.5));
+        let left = StatedHeading {
+            heading: Heading::Left,
+            turn_rad: 0.3,
+            first_leg_m: None,
+        };
+        assert!(agrees_with(&left, 1.0));
+        assert!(!agrees_with(&left, 0.0));
     }
 }

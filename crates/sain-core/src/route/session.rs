@@ -24,6 +24,8 @@ pub enum SessionEnd {
     ReachedEnd,
     /// A newer session replaced it.
     Replaced,
+    /// It ran out of steps before its end was reached (the end may be unreachable).
+    Expired,
 }
 
 /// One route session.
@@ -120,6 +122,17 @@ impl RouteMemory {
         None
     }
 
+    /// Ends the active session as [`SessionEnd::Expired`]; `true` if there was one.
+    pub fn expire(&mut self) -> bool {
+        match self.sessions.last_mut() {
+            Some(s) if s.end.is_none() => {
+                s.end = Some(SessionEnd::Expired);
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// The active session, if any.
     pub fn active(&self) -> Option<&RouteSession> {
         self.sessions.last().filter(|s| s.end.is_none())
@@ -211,5 +224,20 @@ mod tests {
         assert_eq!(memory.sessions()[1].end, Some(SessionEnd::ReachedEnd));
         assert_eq!(memory.active().unwrap().id, third);
         assert_eq!(memory.history_corridors().len(), 3);
+    }
+
+    #[test]
+    fn an_expired_session_is_no_longer_active_but_keeps_its_history() {
+        let config = RouteConfig::default();
+        let mut memory = RouteMemory::new();
+        assert!(!memory.expire());
+        memory.start(path_to(DVec2::new(4.0, 0.0)), &config);
+        assert!(memory.expire());
+        assert!(memory.active().is_none());
+        assert_eq!(memory.sessions()[0].end, Some(SessionEnd::Expired));
+        assert_eq!(memory.history_corridors().len(), 1);
+        // Reaching the end later completes nothing.
+        assert_eq!(memory.update(DVec2::new(4.0, 0.0)), None);
+        assert!(!memory.expire());
     }
 }

@@ -11,9 +11,10 @@ use crate::builtin::lexicon::are_look_alikes;
 use crate::types::{Attribute, TargetFacts};
 
 /// Score when the facts know nothing but the category and the evidence does not contradict it.
-/// Above the default `tau_high` (0.75): with no dialogue, a gated detection of the right
-/// category is all the agent can go on.
-pub const CATEGORY_ONLY_SCORE: f32 = 0.8;
+/// Between the default thresholds (0.35, 0.75): the instruction names only the category, and
+/// every same-category instance fits it equally, so the candidate stays pending (re-observe or
+/// ask) rather than being confirmed.
+pub const CATEGORY_ONLY_SCORE: f32 = 0.6;
 /// Agreement of an attribute the evidence does not mention.
 pub const UNKNOWN_AGREEMENT: f32 = 0.5;
 /// Agreement when the facts only exclude values and the evidence has another one.
