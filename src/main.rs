@@ -32,6 +32,8 @@ enum Command {
     /// Generate, check or list episode files.
     #[command(subcommand)]
     Episodes(commands::episodes::EpisodesCommand),
+    /// Run the benchmark: variants on an episode set, records, reports (the paper's tables).
+    Eval(commands::eval::EvalArgs),
     /// Render one episode: start view (RGB, depth, instance ids) and a top-down map.
     Render(commands::render::RenderArgs),
     /// Play a list of actions and questions in one episode; prints answers and metrics.
@@ -68,6 +70,7 @@ fn main() -> ExitCode {
     let result = config::load(cli.config.as_deref()).and_then(|config| match &cli.command {
         Command::Demo(args) => commands::demo::run(args, &config),
         Command::Episodes(cmd) => commands::episodes::run(cmd, &config),
+        Command::Eval(args) => commands::eval::run(args, &config),
         Command::Render(args) => commands::render::run(args, &config),
         Command::Play(args) => commands::play::run(args, &config),
         Command::Run(args) => commands::run::run(args, &config),

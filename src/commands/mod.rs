@@ -2,6 +2,7 @@
 
 pub mod demo;
 pub mod episodes;
+pub mod eval;
 pub mod frames;
 pub mod maps;
 pub mod models;

@@ -132,3 +132,25 @@ pub fn run_agent(
         agent,
     })
 }
+
+/// [`run_variant`] with the built-in perception's default settings, as the benchmark's runner:
+/// the world's log and the model-call count.
+pub fn run_agent_episode(
+    episode: &Episode,
+    variant: &str,
+    world: &WorldConfig,
+) -> Result<crate::batch::EpisodeRun, crate::batch::RunError> {
+    let run =
+        run_variant(episode, variant, world, &RunOptions::default()).map_err(|e| match e {
+            AgentRunError::World(source) => crate::batch::RunError::World {
+                variant: variant.to_string(),
+                episode_id: episode.episode_id.clone(),
+                source,
+            },
+            other => crate::batch::RunError::failed(variant, episode, other.to_string()),
+        })?;
+    Ok(crate::batch::EpisodeRun {
+        log: run.log,
+        model_calls: run.model_calls,
+    })
+}

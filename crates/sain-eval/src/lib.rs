@@ -4,6 +4,20 @@ pub mod agent_run;
 pub mod metrics;
 pub mod outcome;
 
+pub mod batch;
+pub mod eval_set;
+pub mod manifest;
+pub mod merge;
+pub mod plot;
+pub mod preset;
+pub mod records;
+pub mod reference;
+pub mod report;
+pub mod run_folder;
+pub mod shard;
+#[cfg(test)]
+mod test_support;
+
 pub use metrics::{
     aggregate, bootstrap_ci, episode_metrics, failure_table, msp, AggregateMetrics, EpisodeMetrics,
     EpisodeTrace, FailureKind, FailureTable, MetricsError, QuestionCounts, SuccessConfig,

@@ -1,0 +1,388 @@
+//! `sain eval`: the benchmark. Runs variants on an episode set in parallel, records every
+//! (variant, episode) as it finishes, resumes after a kill, splits into shards, merges shards,
+//! and writes the paper's tables (Markdown, CSV, JSON) and the budget plot.
+
+use std::collections::HashMap;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use sain_eval::batch::{run_batch, BatchSpec, EpisodeRun, EpisodeRunner, RunError};
+use sain_eval::eval_set::EvalSet;
+use sain_eval::manifest::RunManifest;
+use sain_eval::merge::merge_runs;
+use sain_eval::metrics::SuccessConfig;
+use sain_eval::preset::{Preset, AGENT_VARIANTS};
+use sain_eval::records::{record_keys, write_records, RecordWriter};
+use sain_eval::reference::{ExpertRunner, EXPERT_VARIANT};
+use sain_eval::report::{build_report, Report, ReportOptions};
+use sain_eval::run_folder::{pending_items, RunFolder};
+use sain_eval::shard::{work_items, Shard};
+use sain_sim::episode::{read_episodes, Episode};
+use sain_sim::world::WorldConfig;
+
+use crate::config::SainConfig;
+
+/// Arguments of `sain eval`.
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct EvalArgs {
+    /// `merge`: combine the records of several run folders.
+    #[command(subcommand)]
+    pub command: Option<EvalCommand>,
+    /// Options of a run.
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// Subcommands of `sain eval`.
+#[derive(Debug, Subcommand)]
+pub enum EvalCommand {
+    /// Merge the records of run folders (e.g. the shards of one run) and write the report.
+    Merge(MergeArgs),
+}
+
+/// Options of `sain eval` (a run).
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Table preset: main, budget, ablation or failures (default main, or the run's own when
+    /// resuming).
+    #[arg(long)]
+    pub preset: Option<Preset>,
+    /// Comma-separated variants instead of the preset's (the preset still sets the layout).
+    /// Agent variants: fbe, vlfm, sain-d0, sain-d1, sain-d, info-only, info-route,
+    /// info-disamb, balanced, no-similarity-verifier, no-room, no-route, no-history,
+    /// no-vqa-filter; and `expert`, a ground-truth shortest-path reference (an upper bound,
+    /// not an agent).
+    #[arg(long, value_delimiter = ',')]
+    pub variants: Vec<String>,
+    /// Episode file (.jsonl or .jsonl.gz) instead of a built-in set.
+    #[arg(long, value_name = "FILE", conflicts_with = "set")]
+    pub episodes: Option<PathBuf>,
+    /// Built-in episode set: main (500 episodes, 50 houses) or ci (20 episodes, 4 houses).
+    /// Default main.
+    #[arg(long)]
+    pub set: Option<EvalSet>,
+    /// Use only the first N episodes.
+    #[arg(long, value_name = "N")]
+    pub limit: Option<usize>,
+    /// Run folder (manifest, episodes, records, reports).
+    #[arg(long, value_name = "DIR", required = true)]
+    pub out: Option<PathBuf>,
+    /// Worker threads (default: the available cores).
+    #[arg(long, value_name = "N")]
+    pub jobs: Option<usize>,
+    /// Continue the run in --out: skip recorded pairs, redo a damaged last record. Options
+    /// left out are taken from the folder's manifest.
+    #[arg(long)]
+    pub resume: bool,
+    /// Run only shard k of n (1-based, e.g. 2/4) of the (variant, episode) work.
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
+}
+
+/// Arguments of `sain eval merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Run folders to merge.
+    #[arg(required = true, num_args = 1..)]
+    pub folders: Vec<PathBuf>,
+    /// Output folder (must not hold records yet).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+}
+
+/// How agent variants are run: `(episode, variant, world) -> run`.
+pub type AgentRunFn = fn(&Episode, &str, &WorldConfig) -> Result<EpisodeRun, RunError>;
+
+/// The runner of agent variants: the SAIN agent with the built-in models.
+const RUN_AGENT: AgentRunFn = sain_eval::agent_run::run_agent_episode;
+
+/// Routes `expert` to the reference runner and every other variant to the agent.
+struct CliRunner {
+    world: WorldConfig,
+    expert: ExpertRunner,
+    agent: AgentRunFn,
+}
+
+impl EpisodeRunner for CliRunner {
+    fn run(&self, episode: &Episode, variant: &str) -> Result<EpisodeRun, RunError> {
+        if variant == EXPERT_VARIANT {
+            self.expert.run(episode, variant)
+        } else {
+            (self.agent)(episode, variant, &self.world)
+        }
+    }
+}
+
+/// Runs `sain eval`.
+pub fn run(args: &EvalArgs, config: &SainConfig) -> Result<()> {
+    match &args.command {
+        Some(EvalCommand::Merge(merge)) => run_merge(merge),
+        None => run_eval(&args.run, config),
+    }
+}
+
+/// Every variant name `sain eval` accepts.
+pub fn known_variants() -> Vec<&'static str> {
+    let mut all: Vec<&'static str> = AGENT_VARIANTS.to_vec();
+    all.push(EXPERT_VARIANT);
+    all
+}
+
+fn check_variants(variants: &[String]) -> Result<()> {
+    if variants.is_empty() {
+        bail!("no variant to run; give --preset or --variants");
+    }
+    let known = known_variants();
+    for (i, v) in variants.iter().enumerate() {
+        if !known.contains(&v.as_str()) {
+            bail!(
+                "unknown variant {v:?}; known variants: {}",
+                known.join(", ")
+            );
+        }
+        if variants[..i].contains(v) {
+            bail!("variant {v:?} is listed twice");
+        }
+    }
+    Ok(())
+}
+
+fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
+    let Some(out) = &args.out else {
+        bail!("--out DIR is required");
+    };
+    if args.limit == Some(0) {
+        bail!("--limit must be at least 1");
+    }
+    if args.jobs == Some(0) {
+        bail!("--jobs must be at least 1");
+    }
+    let folder = RunFolder::new(out);
+    // When resuming, options left out come from the folder's manifest.
+    let previous = if args.resume && folder.manifest_path().exists() {
+        Some(folder.read_manifest()?)
+    } else {
+        None
+    };
+    let preset = args
+        .preset
+        .or(previous.as_ref().and_then(|m| m.preset))
+        .or_else(|| (args.variants.is_empty() && previous.is_none()).then_some(Preset::Main));
+    let variants: Vec<String> = if !args.variants.is_empty() {
+        args.variants.clone()
+    } else if let Some(p) = args.preset {
+        p.variants().iter().map(|v| v.to_string()).collect()
+    } else if let Some(m) = &previous {
+        m.variants.clone()
+    } else {
+        Preset::Main
+            .variants()
+            .iter()
+            .map(|v| v.to_string())
+            .collect()
+    };
+    check_variants(&variants)?;
+    let shard = args.shard.or(previous.as_ref().and_then(|m| m.shard));
+
+    let (source, mut episodes) = match (&args.episodes, args.set, &previous) {
+        (Some(path), _, _) => (
+            format!("file:{}", path.display()),
+            read_episodes(path).with_context(|| "cannot read the episode file")?,
+        ),
+        (None, Some(set), _) => (format!("set:{set}"), generate_set(set)?),
+        (None, None, Some(m)) => (m.episodes.source.clone(), folder.read_episodes()?),
+        (None, None, None) => (
+            format!("set:{}", EvalSet::Main),
+            generate_set(EvalSet::Main)?,
+        ),
+    };
+    if let Some(limit) = args.limit {
+        episodes.truncate(limit);
+    }
+    let settings = serde_json::json!({
+        "config": config,
+        "success": SuccessConfig::default(),
+    });
+    let manifest = RunManifest::new(preset, &source, &episodes, &variants, shard, settings)?;
+    let prepared = folder.prepare(&manifest, &episodes, args.resume)?;
+    if let Some(tail) = &prepared.repaired_tail {
+        eprintln!(
+            "{}:{}: damaged last record ({}) removed; its episode runs again",
+            folder.records_path().display(),
+            tail.line,
+            tail.reason
+        );
+    }
+
+    let all = work_items(variants.len(), episodes.len());
+    let mine = match shard {
+        Some(s) => s.select(&all),
+        None => all,
+    };
+    let pending = pending_items(&mine, &variants, &episodes, &record_keys(&prepared.records));
+    let jobs = args.jobs.unwrap_or_else(|| {
+        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
+    });
+    eprintln!(
+        "sain eval: {} variant(s) x {} episode(s) from {source}{}; {} to run, {} already recorded; {jobs} job(s); folder {}",
+        variants.len(),
+        episodes.len(),
+        shard.map(|s| format!(", shard {s}")).unwrap_or_default(),
+        pending.len(),
+        mine.len() - pending.len(),
+        out.display()
+    );
+
+    let started = Instant::now();
+    let result = run_pending(&folder, &episodes, &variants, &pending, jobs, config);
+    let elapsed_s = started.elapsed().as_secs_f64();
+    let report = write_report(&folder, &manifest, &episodes)?;
+    result.with_context(|| {
+        format!(
+            "the run stopped; finished episodes are kept in {} (continue with --resume)",
+            folder.records_path().display()
+        )
+    })?;
+    print_report(&report);
+    let ran = pending.len();
+    eprintln!(
+        "ran {ran} episode(s) in {elapsed_s:.1} s ({:.2} s per episode with {jobs} job(s)); reports in {}",
+        if ran > 0 { elapsed_s / ran as f64 } else { 0.0 },
+        out.display()
+    );
+    Ok(())
+}
+
+fn generate_set(set: EvalSet) -> Result<Vec<Episode>> {
+    set.episodes()
+        .with_context(|| format!("cannot generate the built-in episode set {set}"))
+}
+
+fn run_pending(
+    folder: &RunFolder,
+    episodes: &[Episode],
+    variants: &[String],
+    pending: &[sain_eval::shard::WorkItem],
+    jobs: usize,
+    config: &SainConfig,
+) -> Result<()> {
+    if pending.is_empty() {
+        return Ok(());
+    }
+    let runner = CliRunner {
+        world: config.world.clone(),
+        expert: ExpertRunner::new(config.world.clone()),
+        agent: RUN_AGENT,
+    };
+    let writer = RecordWriter::append_to(&folder.records_path())?;
+    let terminal = std::io::stderr().is_terminal();
+    let bar = if terminal {
+        let bar = ProgressBar::new(pending.len() as u64);
+        let style = ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} episodes, ETA {eta} {msg}",
+        )
+        .context("progress bar template")?
+        .progress_chars("=> ");
+        bar.set_style(style);
+        bar
+    } else {
+        ProgressBar::hidden()
+    };
+    let mut left: HashMap<&str, usize> = HashMap::new();
+    for item in pending {
+        if let Some(v) = variants.get(item.variant) {
+            *left.entry(v.as_str()).or_default() += 1;
+        }
+    }
+    let left = Mutex::new(left);
+    let start = Instant::now();
+    let now_ms = move || u64::try_from(start.elapsed().as_millis()).unwrap_or(u64::MAX);
+    let on_record = |record: &sain_eval::records::EpisodeRecord| {
+        bar.inc(1);
+        bar.set_message(format!("{} {}", record.variant, record.episode_id));
+        let finished = left.lock().ok().and_then(|mut left| {
+            let n = left.get_mut(record.variant.as_str())?;
+            *n = n.saturating_sub(1);
+            (*n == 0).then(|| record.variant.clone())
+        });
+        if let Some(variant) = finished {
+            let line = format!(
+                "variant {variant} finished ({:.1} s since start)",
+                start.elapsed().as_secs_f64()
+            );
+            if terminal {
+                bar.println(line);
+            } else {
+                eprintln!("{line}");
+            }
+        }
+    };
+    let spec = BatchSpec {
+        episodes,
+        variants,
+        items: pending,
+        jobs,
+        success: SuccessConfig::default(),
+    };
+    let result = run_batch(&runner, &spec, &writer, &now_ms, &on_record);
+    bar.finish_and_clear();
+    result?;
+    Ok(())
+}
+
+fn write_report(
+    folder: &RunFolder,
+    manifest: &RunManifest,
+    episodes: &[Episode],
+) -> Result<Report> {
+    let records = folder.read_records()?;
+    let ids: Vec<String> = episodes.iter().map(|e| e.episode_id.clone()).collect();
+    let report = build_report(
+        &records,
+        &manifest.variants,
+        &ids,
+        manifest.preset,
+        &ReportOptions::default(),
+    );
+    folder.write_reports(&report)?;
+    Ok(report)
+}
+
+fn print_report(report: &Report) {
+    println!("## {}\n", report.title);
+    if report.preset == Some(Preset::Failures) {
+        println!("{}", report.failure_table_markdown());
+    }
+    println!("{}", report.results_table_markdown());
+}
+
+fn run_merge(args: &MergeArgs) -> Result<()> {
+    let folders: Vec<RunFolder> = args.folders.iter().map(|d| RunFolder::new(d)).collect();
+    let merged = merge_runs(&folders)?;
+    let out = RunFolder::new(&args.out);
+    out.prepare(&merged.manifest, &merged.episodes, false)?;
+    write_records(&out.records_path(), &merged.records)?;
+    let report = write_report(&out, &merged.manifest, &merged.episodes)?;
+    print_report(&report);
+    let expected = merged.manifest.variants.len() * merged.episodes.len();
+    eprintln!(
+        "merged {} record(s) from {} folder(s) ({} duplicate(s) that agreed) into {}",
+        merged.records.len(),
+        folders.len(),
+        merged.duplicates,
+        args.out.display()
+    );
+    if merged.records.len() < expected {
+        eprintln!(
+            "note: {} of {expected} (variant, episode) pairs are recorded; the report covers those",
+            merged.records.len()
+        );
+    }
+    Ok(())
+}
