@@ -70,13 +70,18 @@ pub fn run_variant(
     run_agent(episode, preset_config(variant)?, world, options)
 }
 
-/// Runs `episode` with an agent built from `config`.
+/// Runs `episode` with an agent built from `config`. A question cap of the world (the public
+/// evaluator's 5) becomes the agent's cap on all questions too, so it plans within it.
 pub fn run_agent(
     episode: &Episode,
-    config: AgentConfig,
+    mut config: AgentConfig,
     world_config: &WorldConfig,
     options: &RunOptions,
 ) -> Result<AgentRun, AgentRunError> {
+    if let Some(cap) = world_config.max_questions {
+        let total = &mut config.dialogue.budget.total;
+        *total = Some(total.map_or(cap, |t| t.min(cap)));
+    }
     let mut world = EpisodeWorld::new(episode, world_config)?;
     let mut perception_config = options.perception.clone();
     perception_config.seed ^= episode.house_seed.rotate_left(17);

@@ -177,3 +177,18 @@ fn budgets_are_never_exceeded() {
         assert!(run.log.dialogue.iter().all(|t| t.kind.is_some()));
     }
 }
+
+#[test]
+fn the_worlds_question_cap_becomes_the_agents() {
+    let (mut world, gen) = simple_world();
+    world.max_questions = Some(2);
+    let mut config = preset_config("sain-d").unwrap();
+    config.dialogue.budget = QuestionBudget::new(None, None, None);
+    config.dialogue.min_known_attributes = usize::MAX; // would ask on and on
+    for e in generate_episodes(2, 41, &gen).unwrap() {
+        let run = run_agent(&e, config.clone(), &world, &RunOptions::default()).unwrap();
+        // Never refused by the world: the agent stopped asking at the cap.
+        assert!(run.log.dialogue.len() <= 2, "{}", run.log.dialogue.len());
+        assert!(run.log.dialogue.iter().all(|t| t.kind.is_some()));
+    }
+}
