@@ -13,12 +13,11 @@
 //! Run: `cargo bench --bench agent_step`. Under `cargo test --benches` (no `--bench` flag) it
 //! runs one short episode only, as a smoke test.
 
-use std::sync::Arc;
 use std::time::Instant;
 
 use sain_core::agent::{preset_config, Phase, Policy, SainAgent};
-use sain_models::{BuiltinLanguage, CostMeter, Counted, ModelSet};
-use sain_perception_sim::{FrameTruth, SimPerception, SimPerceptionConfig};
+use sain_eval::agent_run::{builtin_models, BuiltinModels};
+use sain_perception_sim::{FrameTruth, SimPerceptionConfig};
 use sain_sim::episode::generate::{generate_episodes, EpisodeGeneratorConfig};
 use sain_sim::episode::Episode;
 use sain_sim::world::{EpisodeWorld, WorldConfig};
@@ -83,22 +82,16 @@ fn run_timed(
     let refresh_every = config.maps.refresh_every_steps;
     let refreshes = config.policy == Policy::Sain;
     let mut world = EpisodeWorld::new(episode, world_config)?;
-    let mut perception_config = SimPerceptionConfig::default();
-    perception_config.seed ^= episode.house_seed.rotate_left(17);
-    let sim = Arc::new(
-        SimPerception::new(
-            Arc::clone(world.house()),
-            world_config.camera,
-            perception_config,
-        )
-        .map_err(|e| anyhow::anyhow!("built-in perception: {e}"))?,
-    );
-    let meter = Arc::new(CostMeter::new());
-    let models = ModelSet::new(
-        Arc::new(Counted::new(Arc::clone(&sim), Arc::clone(&meter))),
-        Arc::new(Counted::new(Arc::clone(&sim), Arc::clone(&meter))),
-        Arc::new(Counted::new(BuiltinLanguage::new(), Arc::clone(&meter))),
-    );
+    let BuiltinModels {
+        models,
+        perception: sim,
+        meter,
+    } = builtin_models(
+        &world,
+        world_config.camera,
+        episode,
+        &SimPerceptionConfig::default(),
+    )?;
     let mut agent = SainAgent::new(config, models)?;
     agent.reset(&episode.instruction)?;
     let mut observation = world.reset();

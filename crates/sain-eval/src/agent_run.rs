@@ -13,6 +13,7 @@ use sain_models::{BuiltinLanguage, CostMeter, Counted, ModelSet};
 use sain_perception_sim::{FrameTruth, SimPerception, SimPerceptionConfig};
 use sain_sim::episode::Episode;
 use sain_sim::world::{EpisodeLog, EpisodeWorld, WorldConfig, WorldError};
+use sain_types::CameraConfig;
 
 /// Why an agent episode could not run.
 #[derive(Debug, thiserror::Error)]
@@ -60,6 +61,43 @@ pub struct AgentRun {
 /// Consecutive questions allowed without a counted action.
 const MAX_QUESTIONS_IN_A_ROW: u32 = 50;
 
+/// The built-in models for one episode, every call counted.
+pub struct BuiltinModels {
+    /// What the agent calls.
+    pub models: ModelSet,
+    /// The built-in perception, to publish each new frame's ground truth to.
+    pub perception: Arc<SimPerception>,
+    /// Counts (and times) every model call.
+    pub meter: Arc<CostMeter>,
+}
+
+/// The built-in perception and language for `episode` in `world`, wrapped for cost accounting;
+/// the perception's seed is mixed with the episode's house seed.
+pub fn builtin_models(
+    world: &EpisodeWorld,
+    camera: CameraConfig,
+    episode: &Episode,
+    perception: &SimPerceptionConfig,
+) -> Result<BuiltinModels, AgentRunError> {
+    let mut config = perception.clone();
+    config.seed ^= episode.house_seed.rotate_left(17);
+    let sim = Arc::new(
+        SimPerception::new(Arc::clone(world.house()), camera, config)
+            .map_err(|e| AgentRunError::Perception(e.to_string()))?,
+    );
+    let meter = Arc::new(CostMeter::new());
+    let models = ModelSet::new(
+        Arc::new(Counted::new(Arc::clone(&sim), Arc::clone(&meter))),
+        Arc::new(Counted::new(Arc::clone(&sim), Arc::clone(&meter))),
+        Arc::new(Counted::new(BuiltinLanguage::new(), Arc::clone(&meter))),
+    );
+    Ok(BuiltinModels {
+        models,
+        perception: sim,
+        meter,
+    })
+}
+
 /// Runs `episode` with the preset called `variant`.
 pub fn run_variant(
     episode: &Episode,
@@ -83,22 +121,11 @@ pub fn run_agent(
         *total = Some(total.map_or(cap, |t| t.min(cap)));
     }
     let mut world = EpisodeWorld::new(episode, world_config)?;
-    let mut perception_config = options.perception.clone();
-    perception_config.seed ^= episode.house_seed.rotate_left(17);
-    let sim = Arc::new(
-        SimPerception::new(
-            Arc::clone(world.house()),
-            world_config.camera,
-            perception_config,
-        )
-        .map_err(|e| AgentRunError::Perception(e.to_string()))?,
-    );
-    let meter = Arc::new(CostMeter::new());
-    let models = ModelSet::new(
-        Arc::new(Counted::new(Arc::clone(&sim), Arc::clone(&meter))),
-        Arc::new(Counted::new(Arc::clone(&sim), Arc::clone(&meter))),
-        Arc::new(Counted::new(BuiltinLanguage::new(), Arc::clone(&meter))),
-    );
+    let BuiltinModels {
+        models,
+        perception: sim,
+        meter,
+    } = builtin_models(&world, world_config.camera, episode, &options.perception)?;
     let mut agent = SainAgent::new(config, models)?;
     agent.reset(&episode.instruction)?;
     let mut observation = world.reset();
