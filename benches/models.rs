@@ -99,7 +99,7 @@ fn entropy_gate(bencher: divan::Bencher) {
         logprobs: AnswerLogprobs::new(-0.05, -3.5, -4.0),
     };
     let config = GateConfig::default();
-    assert!(gate(&v, &config).accepted);
+    assert!(gate(&v, &config).is_ok_and(|d| d.accepted));
     bencher.bench_local(|| gate(black_box(&v), &config));
 }
 

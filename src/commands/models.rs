@@ -684,15 +684,18 @@ fn dispatch(
             let r = models
                 .vlm
                 .verify_region(image()?, &parse(operation, input)?)?;
-            let g = sain_models::gate(&r, &config.gate);
-            let verdict = if g.accepted { "accepted" } else { "rejected" };
-            done(
-                &r,
-                format!(
-                    "{:?}, p(yes) = {:.2}, H = {:.2} nats: {verdict} by the gate",
-                    r.answer, g.probabilities.yes, g.entropy_nats
+            let summary = match sain_models::gate(&r, &config.gate) {
+                Ok(g) => format!(
+                    "sampled {:?}, most probable {:?}, p(yes) = {:.2}, H = {:.2} nats: {} by the gate",
+                    r.answer,
+                    g.answer,
+                    g.probabilities.yes,
+                    g.entropy_nats,
+                    if g.accepted { "accepted" } else { "rejected" }
                 ),
-            )
+                Err(e) => format!("{:?}, rejected by the gate: {e}", r.answer),
+            };
+            done(&r, summary)
         }
         Operation::DescribeCandidate => {
             let r = models

@@ -3,7 +3,13 @@
 //! For a detector proposal the VLM answers yes / no / I don't know about the marked region.
 //! The three next-token log-probabilities `z` are normalised over the answer set,
 //! `p_r = exp(z_r) / sum exp(z_r')`, the entropy `H = -sum p_r ln p_r` (nats) measures the
-//! uncertainty, and the proposal is accepted iff the discrete answer is *yes* and `H < tau_H`.
+//! uncertainty, and the proposal is accepted iff *yes* is the most probable answer and
+//! `H < tau_H`.
+//!
+//! The decision reads the distribution, not the token the server happened to sample: a sampled
+//! "yes" whose own probability is 0.10 is not accepted, however low its entropy would be.
+//! Log-probabilities that cannot be log-probabilities of three distinct tokens (NaN, positive,
+//! or summing to more than probability 1) are a [`GateError`], never an answer.
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -16,6 +22,43 @@ pub enum GateConfigError {
     /// `tau_h_nats` is negative or not a number.
     #[error("tau_h_nats must be a non-negative number, got {0}")]
     BadThreshold(f64),
+}
+
+/// Log-probabilities that are not log-probabilities of three distinct next tokens.
+#[derive(Debug, Clone, Copy, PartialEq, Error)]
+pub enum GateError {
+    /// One value is NaN or above 0 (a probability above 1).
+    #[error("log-probability of {answer:?} is {value}, not a log-probability (must be <= 0)")]
+    NotALogProbability {
+        /// Which answer's value.
+        answer: VerifyAnswer,
+        /// The value.
+        value: f64,
+    },
+    /// The three probabilities add up to more than 1 (they are distinct tokens).
+    #[error("the three answer probabilities add up to {total}, more than 1")]
+    MoreThanCertain {
+        /// `exp(yes) + exp(no) + exp(unknown)`.
+        total: f64,
+    },
+}
+
+/// Rounding slack allowed above probability 1 (servers print log-probabilities rounded).
+const PROBABILITY_SLACK: f64 = 1e-3;
+
+/// Checks that `logprobs` can be next-token log-probabilities of three distinct tokens.
+pub fn check_logprobs(logprobs: &AnswerLogprobs) -> Result<(), GateError> {
+    let values = [logprobs.yes, logprobs.no, logprobs.unknown];
+    for (answer, value) in VerifyAnswer::ALL.into_iter().zip(values) {
+        if value.is_nan() || value > PROBABILITY_SLACK.ln_1p() {
+            return Err(GateError::NotALogProbability { answer, value });
+        }
+    }
+    let total: f64 = values.iter().map(|v| v.exp()).sum();
+    if total > 1.0 + PROBABILITY_SLACK {
+        return Err(GateError::MoreThanCertain { total });
+    }
+    Ok(())
 }
 
 /// Settings of the entropy gate.
@@ -123,15 +166,18 @@ pub fn entropy_nats(probabilities: &[f64]) -> f64 {
 pub struct GateDecision {
     /// Whether the proposal is inserted as a reliable candidate (`g_j = 1`).
     pub accepted: bool,
-    /// The model's discrete answer `y_j`.
+    /// The discrete answer `y_j`: the most probable of the three (ties go to "I don't know",
+    /// then "no", so a tie never accepts).
     pub answer: VerifyAnswer,
+    /// The token the model actually generated (kept for traces; not used to decide).
+    pub sampled: VerifyAnswer,
     /// The normalised answer probabilities `p_j`.
     pub probabilities: AnswerProbabilities,
     /// The entropy `H_j`, nats.
     pub entropy_nats: f64,
 }
 
-/// Applies the gate: accept iff the answer is *yes* and `H < tau_H`.
+/// Applies the gate: accept iff *yes* is the most probable answer and `H < tau_H`.
 ///
 /// ```
 /// use sain_models::gate::{gate, GateConfig};
@@ -140,17 +186,40 @@ pub struct GateDecision {
 ///     answer: VerifyAnswer::Yes,
 ///     logprobs: AnswerLogprobs::new(-0.01, -5.0, -6.0),
 /// };
-/// assert!(gate(&confident, &GateConfig::default()).accepted);
-/// assert!(!gate(&RegionVerification::unknown(), &GateConfig::default()).accepted);
+/// assert!(gate(&confident, &GateConfig::default()).unwrap().accepted);
+/// assert!(!gate(&RegionVerification::unknown(), &GateConfig::default()).unwrap().accepted);
+/// // A sampled "yes" that the distribution does not back is rejected.
+/// let unlikely_yes = RegionVerification {
+///     answer: VerifyAnswer::Yes,
+///     logprobs: AnswerLogprobs::new(0.10f64.ln(), 0.88f64.ln(), 0.02f64.ln()),
+/// };
+/// assert!(!gate(&unlikely_yes, &GateConfig::default()).unwrap().accepted);
 /// ```
-pub fn gate(verification: &RegionVerification, config: &GateConfig) -> GateDecision {
+pub fn gate(
+    verification: &RegionVerification,
+    config: &GateConfig,
+) -> Result<GateDecision, GateError> {
+    check_logprobs(&verification.logprobs)?;
     let probabilities = AnswerProbabilities::from_logprobs(&verification.logprobs);
     let entropy_nats = probabilities.entropy_nats();
-    GateDecision {
-        accepted: verification.answer == VerifyAnswer::Yes && entropy_nats < config.tau_h_nats,
-        answer: verification.answer,
+    let answer = most_probable(&probabilities);
+    Ok(GateDecision {
+        accepted: answer == VerifyAnswer::Yes && entropy_nats < config.tau_h_nats,
+        answer,
+        sampled: verification.answer,
         probabilities,
         entropy_nats,
+    })
+}
+
+/// The answer with the highest probability; a tie is never *yes*.
+fn most_probable(p: &AnswerProbabilities) -> VerifyAnswer {
+    if p.yes > p.no && p.yes > p.unknown {
+        VerifyAnswer::Yes
+    } else if p.no > p.unknown {
+        VerifyAnswer::No
+    } else {
+        VerifyAnswer::Unknown
     }
 }
 
@@ -184,7 +253,7 @@ mod tests {
             answer: VerifyAnswer::Yes,
             logprobs: AnswerLogprobs::new(-2.0, -2.0, -2.0),
         };
-        let d = gate(&v, &GateConfig::default());
+        let d = gate(&v, &GateConfig::default()).unwrap();
         assert!((d.entropy_nats - 3.0f64.ln()).abs() < 1e-12);
         assert!(!d.accepted);
     }
@@ -192,27 +261,87 @@ mod tests {
     #[test]
     fn confident_yes_accepted_confident_no_rejected() {
         let cfg = GateConfig::default();
-        assert!(gate(&verification(VerifyAnswer::Yes, [0.97, 0.02, 0.01]), &cfg).accepted);
-        let no = gate(&verification(VerifyAnswer::No, [0.01, 0.98, 0.01]), &cfg);
+        assert!(
+            gate(&verification(VerifyAnswer::Yes, [0.97, 0.02, 0.01]), &cfg)
+                .unwrap()
+                .accepted
+        );
+        let no = gate(&verification(VerifyAnswer::No, [0.01, 0.98, 0.01]), &cfg).unwrap();
         assert!(no.entropy_nats < cfg.tau_h_nats);
         assert!(!no.accepted);
-        // Low entropy alone is not enough: the discrete answer must be "yes".
-        assert!(
-            !gate(
-                &verification(VerifyAnswer::Unknown, [0.97, 0.02, 0.01]),
-                &cfg
-            )
-            .accepted
-        );
+        // The distribution decides, not the sampled token: a confident "yes" distribution is
+        // accepted even if the server sampled "I don't know" ...
+        let d = gate(
+            &verification(VerifyAnswer::Unknown, [0.97, 0.02, 0.01]),
+            &cfg,
+        )
+        .unwrap();
+        assert!(d.accepted);
+        assert_eq!(d.answer, VerifyAnswer::Yes);
+        assert_eq!(d.sampled, VerifyAnswer::Unknown);
+    }
+
+    #[test]
+    fn a_sampled_yes_that_the_distribution_does_not_back_is_rejected() {
+        let cfg = GateConfig::default();
+        // p(yes) = 0.10, p(no) = 0.90: H = 0.33 nats, below tau_H, but "no" is most probable.
+        let d = gate(&verification(VerifyAnswer::Yes, [0.10, 0.90, 1e-9]), &cfg).unwrap();
+        assert!(d.entropy_nats < cfg.tau_h_nats, "H = {}", d.entropy_nats);
+        assert!(!d.accepted);
+        assert_eq!(d.answer, VerifyAnswer::No);
+        // Ties never accept.
+        let tie = gate(
+            &verification(VerifyAnswer::Yes, [0.5, 0.5, 1e-12]),
+            &GateConfig::accept_every_yes(),
+        )
+        .unwrap();
+        assert!(!tie.accepted);
+    }
+
+    #[test]
+    fn values_that_are_not_log_probabilities_are_an_error() {
+        let cfg = GateConfig::default();
+        let positive = RegionVerification {
+            answer: VerifyAnswer::Yes,
+            logprobs: AnswerLogprobs::new(-40.0, 2.0, 3.0),
+        };
+        assert!(matches!(
+            gate(&positive, &cfg),
+            Err(GateError::NotALogProbability {
+                answer: VerifyAnswer::No,
+                ..
+            })
+        ));
+        let nan = RegionVerification {
+            answer: VerifyAnswer::Yes,
+            logprobs: AnswerLogprobs {
+                yes: f64::NAN,
+                no: -1.0,
+                unknown: -1.0,
+            },
+        };
+        assert!(gate(&nan, &cfg).is_err());
+        // Each below 0 but together more than certain: not three distinct tokens.
+        let too_much = verification(VerifyAnswer::Yes, [0.7, 0.6, 0.01]);
+        assert!(matches!(
+            gate(&too_much, &cfg),
+            Err(GateError::MoreThanCertain { .. })
+        ));
+        // Rounded log-probabilities a server prints for a near-certain token are fine.
+        let rounded = RegionVerification {
+            answer: VerifyAnswer::Yes,
+            logprobs: AnswerLogprobs::new(0.0, -9.5, -11.0),
+        };
+        assert!(gate(&rounded, &cfg).unwrap().accepted);
     }
 
     #[test]
     fn threshold_boundary_is_strict() {
         let v = verification(VerifyAnswer::Yes, [0.8, 0.2, 1e-300]);
-        let h = gate(&v, &GateConfig::default()).entropy_nats;
+        let h = gate(&v, &GateConfig::default()).unwrap().entropy_nats;
         assert!((h - 0.5004).abs() < 1e-3, "H = {h}");
         assert!(
-            !gate(&v, &GateConfig { tau_h_nats: h }).accepted,
+            !gate(&v, &GateConfig { tau_h_nats: h }).unwrap().accepted,
             "H == tau must reject"
         );
         assert!(
@@ -222,6 +351,7 @@ mod tests {
                     tau_h_nats: h + 1e-9
                 }
             )
+            .unwrap()
             .accepted
         );
         assert!(
@@ -231,15 +361,17 @@ mod tests {
                     tau_h_nats: h - 1e-9
                 }
             )
+            .unwrap()
             .accepted
         );
-        assert!(gate(&v, &GateConfig::accept_every_yes()).accepted);
+        assert!(gate(&v, &GateConfig::accept_every_yes()).unwrap().accepted);
         // Default threshold sits between these two confidence levels.
         assert!(
             gate(
                 &verification(VerifyAnswer::Yes, [0.88, 0.06, 0.06]),
                 &GateConfig::default()
             )
+            .unwrap()
             .accepted
         );
         assert!(
@@ -247,6 +379,7 @@ mod tests {
                 &verification(VerifyAnswer::Yes, [0.8, 0.1, 0.1]),
                 &GateConfig::default()
             )
+            .unwrap()
             .accepted
         );
     }

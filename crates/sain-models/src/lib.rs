@@ -20,7 +20,7 @@ pub mod verification;
 pub use builtin::BuiltinLanguage;
 pub use cost::{CostMeter, CostSnapshot, Counted, OperationCost, TokenUsage};
 pub use error::{ModelError, ModelResultExt};
-pub use gate::{gate, AnswerProbabilities, GateConfig, GateDecision};
+pub use gate::{gate, AnswerProbabilities, GateConfig, GateDecision, GateError};
 pub use ops::*;
 pub use types::{Attribute, BinaryMask, Fact, FrameRef, PixelBox, TargetFacts};
 pub use verification::{CandidateLabel, VerificationConfig, VerificationOutcome};

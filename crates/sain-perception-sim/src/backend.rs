@@ -335,7 +335,7 @@ mod tests {
                 },
             )
             .unwrap();
-        assert!(gate(&v, &GateConfig::default()).accepted);
+        assert!(gate(&v, &GateConfig::default()).unwrap().accepted);
         let lang = BuiltinLanguage::new();
         let red = TargetFacts::for_category("chair").with(Fact::new(Attribute::Colour, "red"));
         let blue = TargetFacts::for_category("chair").with(Fact::new(Attribute::Colour, "blue"));

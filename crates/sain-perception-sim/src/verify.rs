@@ -107,15 +107,16 @@ mod tests {
         let g = GateConfig::default();
         let near = verification(6.5, 0.0, 2, Category::Stool, 1);
         assert_eq!(near.answer, VerifyAnswer::Yes);
-        let near_gate = gate(&near, &g);
+        let near_gate = gate(&near, &g).unwrap();
         assert!(near_gate.accepted, "H = {}", near_gate.entropy_nats);
         let far = gate(
             &verification(9.5, std::f64::consts::PI, 1, Category::Chair, 1),
             &g,
-        );
+        )
+        .unwrap();
         assert!(far.entropy_nats > near_gate.entropy_nats);
         assert!(!far.accepted, "far H = {}", far.entropy_nats);
-        let look_alike = gate(&verification(6.5, 0.0, 2, Category::Chair, 1), &g);
+        let look_alike = gate(&verification(6.5, 0.0, 2, Category::Chair, 1), &g).unwrap();
         assert!(look_alike.entropy_nats > near_gate.entropy_nats);
         assert!(!look_alike.accepted);
         let unrelated = verification(6.5, 0.0, 2, Category::Bed, 1);

@@ -176,7 +176,16 @@ impl CandidateTracker {
                         sain_models::ops::RegionVerification::unknown()
                     }
                 };
-                let decision = gate(&answer, gate_config);
+                let decision = match gate(&answer, gate_config) {
+                    Ok(decision) => decision,
+                    Err(e) => {
+                        // Not a probability distribution: the region stays unverified.
+                        report.errors.push(format!("verify_region: {e}"));
+                        trace.gate_accepted = Some(false);
+                        report.proposals.push(trace);
+                        continue;
+                    }
+                };
                 trace.gate_accepted = Some(decision.accepted);
                 trace.entropy_nats = Some(decision.entropy_nats);
                 if !decision.accepted {

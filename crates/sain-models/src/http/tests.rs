@@ -146,7 +146,11 @@ fn verify_region_reads_gate_probabilities_from_top_logprobs() {
         [0, 90, 30],
         "outside untouched"
     );
-    assert!(crate::gate::gate(&result, &crate::gate::GateConfig::default()).accepted);
+    assert!(
+        crate::gate::gate(&result, &crate::gate::GateConfig::default())
+            .unwrap()
+            .accepted
+    );
     let cost = meter.snapshot().of(Operation::VerifyRegion);
     assert_eq!((cost.prompt_tokens, cost.completion_tokens), (321, 7));
 }
@@ -169,7 +173,7 @@ fn an_unsure_yes_is_read_with_high_entropy_and_the_gate_rejects_it() {
     // "Maybe" is an unknown-answer variant: 0.20 + 0.05.
     let p = [0.45, 0.30, 0.25];
     let expected_entropy: f64 = -p.iter().map(|x: &f64| x * x.ln()).sum::<f64>();
-    let decision = crate::gate::gate(&result, &crate::gate::GateConfig::default());
+    let decision = crate::gate::gate(&result, &crate::gate::GateConfig::default()).unwrap();
     assert!((decision.entropy_nats - expected_entropy).abs() < 1e-9);
     assert!(
         !decision.accepted,
@@ -508,6 +512,53 @@ fn the_api_key_is_a_bearer_header_and_never_in_debug_output() {
         server.received()[0].authorization.as_deref(),
         Some(&*format!("Bearer {SECRET}"))
     );
+}
+
+#[test]
+fn a_server_that_echoes_the_api_key_never_gets_it_into_errors_or_results() {
+    const VAR: &str = "SAIN_HTTP_TEST_ECHO_KEY_91C2";
+    const SECRET: &str = "sk-echo-secret-91c2-abcdefghijklmnop";
+    std::env::set_var(VAR, SECRET);
+    // First an error body that repeats the request's header, long enough that an excerpt cut
+    // before redaction would keep part of the key; then a success whose answer echoes it.
+    let server = serve(2, |i, received| {
+        let auth = received.authorization.clone().unwrap_or_default();
+        if i == 0 {
+            let padding = "x".repeat(240);
+            Reply::raw(
+                400,
+                format!("{padding} bad request, you sent Authorization: {auth}"),
+            )
+        } else {
+            Reply::json(completion(
+                &format!(r#"{{"evidence": "echo {auth}"}}"#),
+                None,
+            ))
+        }
+    });
+    let backend = OpenAiBackend::new(OpenAiConfig {
+        base_url: format!("{}/v1", server.url),
+        transport: TransportConfig {
+            api_key_env: Some(VAR.into()),
+            ..fast_transport()
+        },
+        ..OpenAiConfig::default()
+    })
+    .unwrap();
+    let request = RefineRequest {
+        description: "a red chair".into(),
+        certain_answers: vec![],
+    };
+    let error = backend.refine_evidence(&request).unwrap_err();
+    let message = format!("{error} {error:?}");
+    assert!(!message.contains(SECRET), "{message}");
+    assert!(
+        !message.contains(&SECRET[..12]),
+        "a prefix of the key leaked: {message}"
+    );
+    let refined = backend.refine_evidence(&request).unwrap();
+    assert!(!refined.text.contains(SECRET), "{}", refined.text);
+    assert!(refined.text.contains("<redacted>"), "{}", refined.text);
 }
 
 #[test]

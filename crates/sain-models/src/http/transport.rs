@@ -112,7 +112,21 @@ impl ApiKey {
     fn bearer(&self) -> String {
         format!("Bearer {}", self.0)
     }
+
+    /// `text` with every occurrence of the key replaced by [`REDACTED`].
+    ///
+    /// Servers that echo the request (headers included) in an error body would otherwise put
+    /// the key into error messages, logs and records.
+    pub fn redact(&self, text: &str) -> String {
+        if self.0.is_empty() {
+            return text.to_owned();
+        }
+        text.replace(&self.0, REDACTED)
+    }
 }
+
+/// What a redacted secret is replaced with in every message.
+pub const REDACTED: &str = "<redacted>";
 
 impl fmt::Debug for ApiKey {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
@@ -376,6 +390,14 @@ impl JsonClient {
         }
     }
 
+    /// `text` with the API key (if any) redacted.
+    fn redact<'t>(&self, text: &'t str) -> std::borrow::Cow<'t, str> {
+        match &self.api_key {
+            Some(key) if text.contains(key.0.as_str()) => key.redact(text).into(),
+            _ => text.into(),
+        }
+    }
+
     /// One try. On failure also returns the server's `Retry-After` wait, if it sent one.
     fn attempt(&self, url: &str, bytes: &[u8]) -> Result<Value, (HttpError, Option<Duration>)> {
         let mut request = self
@@ -406,18 +428,20 @@ impl JsonClient {
                 HttpError::Status {
                     url: url.to_owned(),
                     status,
-                    body_excerpt: excerpt(&String::from_utf8_lossy(&bytes)),
+                    body_excerpt: excerpt(&self.redact(&String::from_utf8_lossy(&bytes))),
                 },
                 retry_after,
             ));
         }
-        let text = String::from_utf8(bytes).map_err(|e| {
-            let error = HttpError::MalformedResponse {
-                url: url.to_owned(),
-                reason: format!("response body is not UTF-8 ({e})"),
-            };
-            (error, None)
-        })?;
+        let text = String::from_utf8(bytes)
+            .map(|text| self.redact(&text).into_owned())
+            .map_err(|e| {
+                let error = HttpError::MalformedResponse {
+                    url: url.to_owned(),
+                    reason: format!("response body is not UTF-8 ({e})"),
+                };
+                (error, None)
+            })?;
         serde_json::from_str(&text).map_err(|e| {
             let error = HttpError::MalformedResponse {
                 url: url.to_owned(),
