@@ -32,6 +32,8 @@ enum Command {
     /// Generate, check or list episode files.
     #[command(subcommand)]
     Episodes(commands::episodes::EpisodesCommand),
+    /// Distributions of an episode set's houses and episodes (area, rooms, objects, ...).
+    EpisodeStats(commands::episode_stats::EpisodeStatsArgs),
     /// Run the benchmark: variants on an episode set, records, reports (the paper's tables).
     Eval(commands::eval::EvalArgs),
     /// Render one episode: start view (RGB, depth, instance ids) and a top-down map.
@@ -70,6 +72,7 @@ fn main() -> ExitCode {
     let result = config::load(cli.config.as_deref()).and_then(|config| match &cli.command {
         Command::Demo(args) => commands::demo::run(args, &config),
         Command::Episodes(cmd) => commands::episodes::run(cmd, &config),
+        Command::EpisodeStats(args) => commands::episode_stats::run(args),
         Command::Eval(args) => commands::eval::run(args, &config),
         Command::Render(args) => commands::render::run(args, &config),
         Command::Play(args) => commands::play::run(args, &config),

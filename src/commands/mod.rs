@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod demo;
+pub mod episode_stats;
 pub mod episodes;
 pub mod eval;
 pub mod frames;

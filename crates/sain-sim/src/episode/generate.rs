@@ -37,7 +37,7 @@ impl Default for EpisodeGeneratorConfig {
     fn default() -> Self {
         Self {
             min_start_distance_m: 3.0,
-            max_start_distance_m: 20.0,
+            max_start_distance_m: 25.0,
             episodes_per_house: 10,
             generator: GeneratorConfig::default(),
             navigation: NavigationConfig::default(),
@@ -108,23 +108,38 @@ pub fn house_seed(seed: u64, index: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// Generates `count` episodes from `seed`: house `i` has seed [`house_seed`]`(seed, i)`, and
-/// each house gives up to `episodes_per_house` episodes. Same inputs, same episodes.
+/// Generates `count` episodes from `seed`: house `i` has seed [`house_seed`]`(seed, i)` and
+/// gives up to `episodes_per_house` episodes; the houses' episodes in house order, cut after
+/// `count`. Houses are generated in parallel (rayon) in batches; each house's episodes depend
+/// only on its seed, so the result is the same for any thread count. Same inputs, same
+/// episodes.
 pub fn generate_episodes(
     count: usize,
     seed: u64,
     config: &EpisodeGeneratorConfig,
 ) -> Result<Vec<Episode>, EpisodeGenerationError> {
+    use rayon::prelude::*;
     config.validate()?;
     let mut episodes = Vec::with_capacity(count);
     let max_houses = count * 4 + 16;
     let mut house_index = 0usize;
     while episodes.len() < count && house_index < max_houses {
-        let wanted = config.episodes_per_house.min(count - episodes.len());
-        let hs = house_seed(seed, house_index as u64);
-        let made = episodes_for_house(house_index, hs, wanted, config)?;
-        episodes.extend(made);
-        house_index += 1;
+        let missing = count - episodes.len();
+        let batch = missing
+            .div_ceil(config.episodes_per_house)
+            .min(max_houses - house_index);
+        let made: Vec<Vec<Episode>> = (house_index..house_index + batch)
+            .into_par_iter()
+            .map(|index| {
+                let hs = house_seed(seed, index as u64);
+                episodes_for_house(index, hs, config.episodes_per_house, config)
+            })
+            .collect::<Result<_, _>>()?;
+        for house in made {
+            let room = count - episodes.len();
+            episodes.extend(house.into_iter().take(room));
+        }
+        house_index += batch;
     }
     if episodes.len() < count {
         return Err(EpisodeGenerationError::TooFew {
@@ -264,7 +279,7 @@ mod tests {
         assert_eq!(ids.len(), 6);
         for e in &a {
             assert!(
-                e.start_distance_m >= 3.0 && e.start_distance_m <= 20.0,
+                e.start_distance_m >= 3.0 && e.start_distance_m <= 25.0,
                 "{e:?}"
             );
             assert_eq!(e.instruction, instruction_for(e.target_category));

@@ -296,6 +296,18 @@ pub(super) fn redraw_finish<R: Rng>(rng: &mut R, category: Category, attrs: &mut
     attrs.texture = choose(rng, finish.textures, Texture::Smooth);
 }
 
+/// Draws another colour of the same material for `category` (texture and material kept
+/// where the material's finish allows it).
+pub(super) fn redraw_colour<R: Rng>(rng: &mut R, category: Category, attrs: &mut Attributes) {
+    let Some(finish) = finishes(category)
+        .iter()
+        .find(|f| f.material == attrs.material && f.textures.contains(&attrs.texture))
+    else {
+        return;
+    };
+    attrs.colour = choose(rng, finish.colours, attrs.colour);
+}
+
 /// Draws all attributes of `category` with size parameter `s` in `[0, 1]`.
 pub(super) fn draw_attributes<R: Rng>(rng: &mut R, category: Category, s: f64) -> Attributes {
     let mut attrs = Attributes {

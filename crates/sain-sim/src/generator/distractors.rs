@@ -4,7 +4,7 @@
 use rand::seq::SliceRandom;
 use rand::Rng;
 
-use super::attributes::redraw_finish;
+use super::attributes::{redraw_colour, redraw_finish};
 use super::furnish::Furnisher;
 use super::priors::extra_item;
 use super::GeneratorConfig;
@@ -88,10 +88,19 @@ fn instances(f: &Furnisher, category: Category) -> Vec<usize> {
         .collect()
 }
 
-/// Makes `category` a target: adds instances until there are two, then re-draws finishes
-/// until all instances differ. `false` when either step fails.
-fn make_target<R: Rng>(rng: &mut R, f: &mut Furnisher, category: Category) -> bool {
-    while instances(f, category).len() < 2 {
+/// Makes `category` a target: adds instances until there are `wanted_instances`, makes some
+/// of them near duplicates of an earlier one (the same finish, with probability
+/// `near_duplicate_probability`), then re-draws until all instances differ: first the colour
+/// only, then the whole finish. `false` when fewer than two instances can be placed or they
+/// cannot be made distinct.
+fn make_target<R: Rng>(
+    rng: &mut R,
+    f: &mut Furnisher,
+    category: Category,
+    wanted_instances: usize,
+    near_duplicate_probability: f64,
+) -> bool {
+    while instances(f, category).len() < wanted_instances {
         let mut rooms: Vec<usize> = (0..f.room_count())
             .filter(|&r| {
                 f.room_type(r)
@@ -112,11 +121,23 @@ fn make_target<R: Rng>(rng: &mut R, f: &mut Furnisher, category: Category) -> bo
             }
         }
         if !added {
+            if instances(f, category).len() >= 2 {
+                break;
+            }
             return false;
         }
     }
     let ids = instances(f, category);
     for (n, &i) in ids.iter().enumerate() {
+        if n > 0 && rng.random_bool(near_duplicate_probability) {
+            let model = ids.get(rng.random_range(0..n)).copied();
+            let finish = model.and_then(|j| f.objects.get(j)).map(|o| o.attrs);
+            if let (Some(finish), Some(o)) = (finish, f.objects.get_mut(i)) {
+                o.attrs.colour = finish.colour;
+                o.attrs.material = finish.material;
+                o.attrs.texture = finish.texture;
+            }
+        }
         let clashes = |f: &Furnisher| {
             let k = key_of(f, i);
             ids.iter().take(n).any(|&j| key_of(f, j) == k)
@@ -128,7 +149,11 @@ fn make_target<R: Rng>(rng: &mut R, f: &mut Furnisher, category: Category) -> bo
             }
             tries += 1;
             if let Some(o) = f.objects.get_mut(i) {
-                redraw_finish(rng, category, &mut o.attrs);
+                if tries <= REDRAWS / 2 {
+                    redraw_colour(rng, category, &mut o.attrs);
+                } else {
+                    redraw_finish(rng, category, &mut o.attrs);
+                }
             }
         }
     }
@@ -174,7 +199,14 @@ pub(super) fn ensure_targets<R: Rng>(
             pick -= w;
         }
         let category = remaining.swap_remove(index.min(remaining.len() - 1));
-        if make_target(rng, f, category) {
+        let wanted_instances = 2 + usize::from(rng.random_bool(0.4));
+        if make_target(
+            rng,
+            f,
+            category,
+            wanted_instances,
+            config.near_duplicate_probability,
+        ) {
             done += 1;
         }
     }

@@ -144,7 +144,7 @@ pub(super) fn choose_doorways<R: Rng>(
     let walls = shared_walls(&rects, min_len_m);
     let tree = spanning_tree(rng, rects.len(), &walls, |w| {
         let [a, b] = w.rooms.map(type_of);
-        if a == RoomType::Hallway || b == RoomType::Hallway {
+        if layout.merged.contains(&w.rooms) || a == RoomType::Hallway || b == RoomType::Hallway {
             0
         } else if a == RoomType::LivingRoom || b == RoomType::LivingRoom {
             1
@@ -157,6 +157,33 @@ pub(super) fn choose_doorways<R: Rng>(
     let mut doorways = Vec::new();
     for (i, wall) in walls.iter().enumerate() {
         let [a, b] = wall.rooms.map(type_of);
+        // The whole wall is left out between the two parts of an L-shaped room, and often
+        // between living room, dining room and kitchen.
+        let wall_len_m = wall.hi - wall.lo - 2.0 * config.wall_thickness_m;
+        // (Only walls longer than the widest passage, so that a left-out wall is always
+        // wider than any doorway.)
+        let no_wall = wall_len_m > config.open_passage_width_m[1] + 0.05
+            && (layout.merged.contains(&wall.rooms)
+                || (open_plan(a)
+                    && open_plan(b)
+                    && a != RoomType::Hallway
+                    && b != RoomType::Hallway
+                    && rng.random_bool(config.open_plan_probability)));
+        if no_wall {
+            let along = (wall.lo + wall.hi) / 2.0;
+            doorways.push(Doorway {
+                rooms: wall.rooms.map(|r| RoomId(r as u32)),
+                centre_m: if wall.along_x {
+                    DVec2::new(along, wall.coord)
+                } else {
+                    DVec2::new(wall.coord, along)
+                },
+                width_m: wall_len_m,
+                wall_along_x: wall.along_x,
+                lintel_height_m: None,
+            });
+            continue;
+        }
         let in_tree = tree.contains(&i);
         if !in_tree && (private(a) || private(b) || !rng.random_bool(config.extra_door_probability))
         {
@@ -251,6 +278,7 @@ mod tests {
         let config = GeneratorConfig::default();
         let mut rng = ChaCha8Rng::seed_from_u64(11);
         let mut open = 0;
+        let mut no_wall = 0;
         let mut tested = 0;
         while tested < 100 {
             let Some(layout) = draw_layout(&mut rng, &config) else {
@@ -265,7 +293,11 @@ mod tests {
                 comps.join(d.rooms[0].0 as usize, d.rooms[1].0 as usize);
                 let [a, b] = d.rooms.map(|r| layout.rooms[r.0 as usize].rect);
                 // The opening lies within both rooms' edges, away from the ends.
-                let margin = config.wall_thickness_m + config.door_end_margin_m - 1e-9;
+                let margin = if d.width_m > 2.4 + 1e-9 {
+                    config.wall_thickness_m - 1e-9
+                } else {
+                    config.wall_thickness_m + config.door_end_margin_m - 1e-9
+                };
                 for r in [a, b] {
                     let (lo, hi, c) = if d.wall_along_x {
                         (r.min.x, r.max.x, d.centre_m.x)
@@ -273,13 +305,21 @@ mod tests {
                         (r.min.y, r.max.y, d.centre_m.y)
                     };
                     assert!(
-                        c - d.width_m / 2.0 >= lo + margin && c + d.width_m / 2.0 <= hi - margin
+                        c - d.width_m / 2.0 >= lo + margin && c + d.width_m / 2.0 <= hi - margin,
+                        "{d:?} {lo} {hi} {margin}"
                     );
                 }
                 match d.lintel_height_m {
                     Some(h) => {
                         assert_eq!(h, 2.1);
                         assert!((0.9..=1.2).contains(&d.width_m));
+                    }
+                    None if d.width_m > 2.4 + 1e-9 => {
+                        // A left-out wall: the whole shared wall between the wall ends.
+                        no_wall += 1;
+                        let [ta, tb] = d.rooms.map(|r| layout.rooms[r.0 as usize].room_type);
+                        let merged = layout.merged.contains(&d.rooms.map(|r| r.0 as usize));
+                        assert!(merged || (open_plan(ta) && open_plan(tb)), "{ta:?} {tb:?}");
                     }
                     None => {
                         open += 1;
@@ -291,5 +331,6 @@ mod tests {
             assert!((0..layout.rooms.len()).all(|i| comps.root(i) == root));
         }
         assert!(open > 0);
+        assert!(no_wall > 10, "walls are rarely left out: {no_wall}");
     }
 }

@@ -116,6 +116,24 @@ pub(super) struct Furnisher {
     inflate_m: f64,
 }
 
+/// Whether an item is a small, frequent one that clutter passes add again.
+fn is_clutter(item: Item) -> bool {
+    matches!(
+        item,
+        Item::Single(
+            Category::Plant
+                | Category::Lamp
+                | Category::Picture
+                | Category::Stool
+                | Category::Chair
+                | Category::Cabinet
+                | Category::Mirror
+                | Category::Nightstand,
+            _
+        )
+    )
+}
+
 fn wall_of_doorway(room: &Rect, d: &Doorway) -> Option<(Dir, f64)> {
     let eps = 1e-6;
     if d.wall_along_x {
@@ -228,8 +246,15 @@ impl Furnisher {
         self.rooms.get(index).map(|r| r.room_type)
     }
 
-    /// Furnishes every room from its prior: floor groups first, then wall-mounted objects.
-    pub(super) fn furnish_rooms<R: Rng>(&mut self, rng: &mut R) {
+    /// Furnishes every room from its prior: floor groups first, then wall-mounted objects;
+    /// then `clutter_passes` more passes over the prior's small items ([`is_clutter`]).
+    pub(super) fn furnish_rooms<R: Rng>(&mut self, rng: &mut R, clutter_passes: usize) {
+        for pass in 0..=clutter_passes {
+            self.furnish_pass(rng, pass > 0);
+        }
+    }
+
+    fn furnish_pass<R: Rng>(&mut self, rng: &mut R, clutter_only: bool) {
         for index in 0..self.rooms.len() {
             let Some(room_type) = self.room_type(index) else {
                 continue;
@@ -237,6 +262,9 @@ impl Furnisher {
             let mut floor = Vec::new();
             let mut mounted = Vec::new();
             for line in room_prior(room_type) {
+                if clutter_only && !is_clutter(line.item) {
+                    continue;
+                }
                 if !rng.random_bool(line.probability) {
                     continue;
                 }

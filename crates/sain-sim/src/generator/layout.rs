@@ -29,6 +29,9 @@ pub(super) struct Layout {
     pub bounds: Rect,
     /// Rooms tiling the outline.
     pub rooms: Vec<PlannedRoom>,
+    /// Pairs of rooms (indices, ascending) that form one L-shaped room: same type, and the
+    /// wall between them is left out entirely.
+    pub merged: Vec<[usize; 2]>,
 }
 
 /// Plan coordinates are rounded to this grid, metres.
@@ -43,15 +46,15 @@ fn snap(x: f64) -> f64 {
 /// Typical floor area of a room type, `[min, max]` square metres.
 fn area_range_m2(room_type: RoomType) -> (f64, f64) {
     match room_type {
-        RoomType::LivingRoom => (18.0, 30.0),
-        RoomType::Kitchen => (9.0, 15.0),
-        RoomType::Bedroom => (10.0, 17.0),
-        RoomType::Bathroom => (4.5, 8.0),
-        RoomType::DiningRoom => (10.0, 16.0),
-        RoomType::Office => (7.0, 12.0),
+        RoomType::LivingRoom => (20.0, 40.0),
+        RoomType::Kitchen => (9.0, 18.0),
+        RoomType::Bedroom => (10.0, 20.0),
+        RoomType::Bathroom => (4.5, 9.0),
+        RoomType::DiningRoom => (10.0, 20.0),
+        RoomType::Office => (7.0, 14.0),
         RoomType::Hallway => (4.0, 10.0),
-        RoomType::Laundry => (4.5, 7.0),
-        RoomType::Storage => (4.0, 7.0),
+        RoomType::Laundry => (4.5, 8.0),
+        RoomType::Storage => (4.0, 8.0),
     }
 }
 
@@ -59,10 +62,11 @@ fn area_range_m2(room_type: RoomType) -> (f64, f64) {
 fn max_count(room_type: RoomType) -> usize {
     match room_type {
         RoomType::LivingRoom | RoomType::Kitchen | RoomType::Hallway => 1,
-        RoomType::DiningRoom | RoomType::Laundry | RoomType::Storage => 1,
-        RoomType::Office => 2,
-        RoomType::Bathroom => 3,
-        RoomType::Bedroom => 5,
+        RoomType::DiningRoom => 1,
+        RoomType::Laundry => 2,
+        RoomType::Storage | RoomType::Office => 3,
+        RoomType::Bathroom => 5,
+        RoomType::Bedroom => 8,
     }
 }
 
@@ -238,7 +242,7 @@ fn plausible(room_type: RoomType, rect: &Rect, min_w: f64) -> bool {
 /// One attempt at a floor plan; `None` when the drawn plan is implausible (the caller
 /// retries with the continuing RNG stream).
 pub(super) fn draw_layout<R: Rng>(rng: &mut R, config: &GeneratorConfig) -> Option<Layout> {
-    let count = rng.random_range(config.min_rooms..=config.max_rooms);
+    let count = draw_room_count(rng, config.min_rooms, config.max_rooms);
     let hallway = count >= 5 && rng.random_bool(config.hallway_probability);
     let mut types = draw_room_types(rng, count - usize::from(hallway));
     types.shuffle(rng);
@@ -250,7 +254,12 @@ pub(super) fn draw_layout<R: Rng>(rng: &mut R, config: &GeneratorConfig) -> Opti
         })
         .collect();
     let total_m2: f64 = items.iter().map(|(_, w)| w).sum();
-    let aspect = rng.random_range(1.0..1.7);
+    // Houses with a corridor are longer: rooms line both sides of it.
+    let aspect = if hallway {
+        rng.random_range(1.3..2.8)
+    } else {
+        rng.random_range(1.0..1.8)
+    };
     let long_m = snap((total_m2 * aspect).sqrt()).min(config.max_extent_m);
     let min_w = config.min_room_width_m;
     let mut rects = Vec::with_capacity(count);
@@ -316,10 +325,85 @@ pub(super) fn draw_layout<R: Rng>(rng: &mut R, config: &GeneratorConfig) -> Opti
             wall_rgb: wall_rgb(rng, room_type),
         })
         .collect();
-    Some(Layout {
+    let mut layout = Layout {
         bounds: swap(bounds),
         rooms,
-    })
+        merged: Vec::new(),
+    };
+    merge_alcoves(rng, &mut layout, config);
+    Some(layout)
+}
+
+/// Draws a room count in `[min, max]` skewed towards the lower middle, like the benchmark's
+/// scenes: many mid-sized houses, a few very large ones (`u^1.4` of the mean of two uniforms).
+pub(super) fn draw_room_count<R: Rng>(rng: &mut R, min: usize, max: usize) -> usize {
+    let u = (rng.random_range(0.0..1.0) + rng.random_range(0.0..1.0)) / 2.0_f64;
+    let span = (max - min) as f64 + 1.0;
+    (min + (u.powf(1.4) * span) as usize).min(max)
+}
+
+/// Room types that may grow an alcove (become L-shaped).
+fn takes_alcove(t: RoomType) -> bool {
+    matches!(
+        t,
+        RoomType::LivingRoom | RoomType::Bedroom | RoomType::Kitchen | RoomType::Office
+    )
+}
+
+/// Room types that may become another room's alcove.
+fn spare(t: RoomType) -> bool {
+    matches!(
+        t,
+        RoomType::Storage | RoomType::Office | RoomType::DiningRoom
+    )
+}
+
+/// Turns some spare rooms into alcoves of a neighbour: the spare room takes the neighbour's
+/// type and colours, and the wall between them is removed later (see [`Layout::merged`]),
+/// so that the pair is one L-shaped room. Only pairs whose union is not a rectangle qualify.
+fn merge_alcoves<R: Rng>(rng: &mut R, layout: &mut Layout, config: &GeneratorConfig) {
+    let rects: Vec<Rect> = layout.rooms.iter().map(|r| r.rect).collect();
+    let walls = super::doors::shared_walls(&rects, config.min_room_width_m);
+    let mut used = vec![false; layout.rooms.len()];
+    for wall in walls {
+        let [i, j] = wall.rooms;
+        let (Some(a), Some(b)) = (layout.rooms.get(i), layout.rooms.get(j)) else {
+            continue;
+        };
+        let (host, alcove) = if takes_alcove(a.room_type) && spare(b.room_type) {
+            (i, j)
+        } else if takes_alcove(b.room_type) && spare(a.room_type) {
+            (j, i)
+        } else {
+            continue;
+        };
+        if used[host] || used[alcove] || !rng.random_bool(config.l_shape_probability) {
+            continue;
+        }
+        // The union is a rectangle when the shared wall is a full side of both rooms.
+        let full_side = |r: &Rect| {
+            let (lo, hi) = if wall.along_x {
+                (r.min.x, r.max.x)
+            } else {
+                (r.min.y, r.max.y)
+            };
+            (lo - wall.lo).abs() < 1e-6 && (hi - wall.hi).abs() < 1e-6
+        };
+        if full_side(&rects[i]) && full_side(&rects[j]) {
+            continue;
+        }
+        let Some(h) = layout.rooms.get(host).cloned() else {
+            continue;
+        };
+        if let Some(room) = layout.rooms.get_mut(alcove) {
+            room.room_type = h.room_type;
+            room.floor_rgb = h.floor_rgb;
+            room.wall_rgb = h.wall_rgb;
+        }
+        used[host] = true;
+        used[alcove] = true;
+        layout.merged.push([i.min(j), i.max(j)]);
+    }
 }
 
 #[cfg(test)]

@@ -5,14 +5,18 @@
 //! comes from one `ChaCha8Rng::seed_from_u64(seed)`).
 //!
 //! Pipeline, one file per step:
-//! 1. [`layout`]: room types and an axis-aligned outline tiled by recursive binary splits,
-//!    sometimes around a hallway strip that many rooms open onto.
+//! 1. [`layout`]: a room count skewed towards mid-sized houses (4 to 24 rooms by default),
+//!    room types and an axis-aligned outline tiled by recursive binary splits, often around a
+//!    corridor strip that many rooms open onto; some spare rooms become alcoves of a
+//!    neighbour (one L-shaped room made of two rectangles of the same type).
 //! 2. [`doors`]: doorways on shared walls, a spanning tree over room adjacency plus a few
-//!    extra doors, so every room is reachable.
+//!    extra doors, so every room is reachable; the wall between the two parts of an L-shaped
+//!    room, and often between living room, dining room and kitchen (open plan), is left out.
 //! 3. [`furnish`]: furniture groups from room-type priors ([`priors`]) with solids from
-//!    [`models`] and attributes from [`attributes`], kept traversable with a coarse occupancy
-//!    [`grid`].
-//! 4. [`distractors`]: target categories with at least two mutually distinguishable instances.
+//!    [`models`] and attributes from [`attributes`], plus clutter passes over the small
+//!    items, kept traversable with a coarse occupancy [`grid`].
+//! 4. [`distractors`]: target categories with two or three mutually distinguishable
+//!    instances, often near duplicates (the same finish, differing in one or two attributes).
 //! 5. [`annotate`]: placement words, nearby objects and captions.
 //!
 //! Compass words are relative to the world frame: north is `+y`, east is `+x`.
@@ -79,13 +83,27 @@ pub struct GeneratorConfig {
     pub min_target_categories: usize,
     /// Most target categories per house.
     pub max_target_categories: usize,
+    /// Chance that a spare room (storage, office, dining room) next to a living room,
+    /// bedroom, kitchen or office becomes its alcove: same type, no wall between, one
+    /// L-shaped room.
+    pub l_shape_probability: f64,
+    /// Chance that the wall between two open-plan rooms (living room, dining room, kitchen)
+    /// is left out entirely, so that the room labels of the joined space are ambiguous.
+    pub open_plan_probability: f64,
+    /// Extra passes over the small, frequent items of each room's prior (plants, lamps,
+    /// pictures, stools, chairs, cabinets, mirrors, nightstands), for clutter.
+    pub clutter_passes: usize,
+    /// Chance that an added instance of a target category copies the finish (colour,
+    /// material, texture) of an earlier instance, so that it differs from it only in shape,
+    /// size, room or one re-drawn colour.
+    pub near_duplicate_probability: f64,
 }
 
 impl Default for GeneratorConfig {
     fn default() -> Self {
         Self {
             min_rooms: 4,
-            max_rooms: 12,
+            max_rooms: 24,
             ceiling_height_m: 2.5,
             wall_thickness_m: 0.1,
             door_width_m: [0.9, 1.2],
@@ -94,14 +112,18 @@ impl Default for GeneratorConfig {
             open_passage_probability: 0.35,
             door_end_margin_m: 0.3,
             extra_door_probability: 0.25,
-            hallway_probability: 0.5,
+            hallway_probability: 0.7,
             hallway_width_m: [1.4, 2.0],
             min_room_width_m: 2.0,
-            max_extent_m: 22.0,
+            max_extent_m: 40.0,
             door_clearance_m: 0.8,
             walkway_half_width_m: 0.25,
             min_target_categories: 3,
-            max_target_categories: 5,
+            max_target_categories: 6,
+            l_shape_probability: 0.5,
+            open_plan_probability: 0.5,
+            clutter_passes: 1,
+            near_duplicate_probability: 0.6,
         }
     }
 }
@@ -167,8 +189,8 @@ impl GeneratorConfig {
         if self.max_rooms < self.min_rooms {
             return Err(invalid("max_rooms", "must be at least min_rooms"));
         }
-        if self.max_rooms > 16 {
-            return Err(invalid("max_rooms", "must be at most 16"));
+        if self.max_rooms > 32 {
+            return Err(invalid("max_rooms", "must be at most 32"));
         }
         check_range("ceiling_height_m", self.ceiling_height_m, 2.2, 4.0)?;
         check_range("wall_thickness_m", self.wall_thickness_m, 0.02, 0.4)?;
@@ -215,6 +237,22 @@ impl GeneratorConfig {
                 "must be at least min_target_categories",
             ));
         }
+        check_range("l_shape_probability", self.l_shape_probability, 0.0, 1.0)?;
+        check_range(
+            "open_plan_probability",
+            self.open_plan_probability,
+            0.0,
+            1.0,
+        )?;
+        if self.clutter_passes > 4 {
+            return Err(invalid("clutter_passes", "must be at most 4"));
+        }
+        check_range(
+            "near_duplicate_probability",
+            self.near_duplicate_probability,
+            0.0,
+            1.0,
+        )?;
         if self.max_target_categories > 8 {
             return Err(invalid("max_target_categories", "must be at most 8"));
         }
@@ -235,7 +273,7 @@ const MAX_ATTEMPTS: usize = 64;
 /// use sain_sim::generator::{generate_house, target_categories, GeneratorConfig};
 /// let config = GeneratorConfig::default();
 /// let house = generate_house(7, &config).unwrap();
-/// assert!((4..=12).contains(&house.rooms.len()));
+/// assert!((4..=24).contains(&house.rooms.len()));
 /// assert_eq!(house, generate_house(7, &config).unwrap());
 /// assert!(target_categories(&house).len() >= 3);
 /// ```
@@ -250,7 +288,7 @@ pub fn generate_house(seed: u64, config: &GeneratorConfig) -> Result<House, Gene
             continue;
         };
         let mut furnisher = furnish::Furnisher::new(&layout, &doorways, config);
-        furnisher.furnish_rooms(&mut rng);
+        furnisher.furnish_rooms(&mut rng, config.clutter_passes);
         if !distractors::ensure_targets(&mut rng, &mut furnisher, config) {
             continue;
         }
@@ -336,9 +374,9 @@ mod tests {
         }
         assert!(seen[5] && seen[6] && seen[7]);
         for h in houses() {
-            assert!((4..=12).contains(&h.rooms.len()));
+            assert!((4..=24).contains(&h.rooms.len()));
             let s = h.bounds.size();
-            assert!(s.x <= 22.0 + 1e-9 && s.y <= 22.0 + 1e-9);
+            assert!(s.x <= 40.0 + 1e-9 && s.y <= 40.0 + 1e-9);
             for (i, r) in h.rooms.iter().enumerate() {
                 assert_eq!(r.id.0 as usize, i);
             }
@@ -649,7 +687,7 @@ mod tests {
 
     #[test]
     fn extreme_room_counts_still_generate() {
-        for rooms in [4, 12] {
+        for rooms in [4, 24] {
             let config = GeneratorConfig {
                 min_rooms: rooms,
                 max_rooms: rooms,
@@ -662,10 +700,10 @@ mod tests {
                 assert!(target_categories(&h).len() >= 3);
                 hallways += usize::from(h.rooms.iter().any(|r| r.room_type == RoomType::Hallway));
             }
-            if rooms == 12 {
+            if rooms == 24 {
                 assert!(
                     hallways >= 5,
-                    "12-room houses rarely get a hallway: {hallways}"
+                    "24-room houses rarely get a hallway: {hallways}"
                 );
             } else {
                 assert_eq!(hallways, 0, "4-room houses have no hallway");
@@ -786,7 +824,7 @@ mod tests {
         assert!(parsed.unwrap_err().to_string().contains("rooms"));
         let parsed: GeneratorConfig = serde_json::from_str(r#"{"min_rooms": 5}"#).unwrap();
         assert_eq!(parsed.min_rooms, 5);
-        assert_eq!(parsed.max_rooms, 12);
+        assert_eq!(parsed.max_rooms, 24);
     }
 
     #[test]
