@@ -848,3 +848,133 @@ mod robustness {
         }
     }
 }
+
+/// Answers as people write them, in words the built-in oracle's tables never use (the two
+/// are written independently; these check the parser, not agreement with the oracle).
+#[cfg(test)]
+mod everyday_phrasing {
+    use super::*;
+
+    fn facts(answer: &str, category: &str) -> TargetFacts {
+        BuiltinLanguage::new()
+            .answer_to_facts(&AnswerToFactsRequest {
+                answer: answer.into(),
+                question: None,
+                category: Some(category.into()),
+            })
+            .unwrap()
+    }
+
+    fn vals(f: &TargetFacts, a: Attribute) -> Vec<&str> {
+        f.values(a).collect()
+    }
+
+    fn negs(f: &TargetFacts, a: Attribute) -> Vec<&str> {
+        f.negated_values(a).collect()
+    }
+
+    #[test]
+    fn near_colours_map_to_the_nearest_value() {
+        let cases = [
+            ("Think claret, like a good wine.", "red"),
+            ("It's a sort of periwinkle.", "blue"),
+            ("Prussian blue, fairly dark.", "navy"),
+            ("A pistachio shade.", "green"),
+            ("Saffron!", "yellow"),
+            ("More of a damson really.", "purple"),
+            ("Bone white.", "white"),
+            ("It's graphite coloured.", "grey"),
+            ("Ecru-ish, like unbleached cotton paper.", "beige"),
+            ("Wenge finish", "dark brown"),
+        ];
+        for (answer, colour) in cases {
+            let f = facts(answer, "chair");
+            assert!(
+                vals(&f, Attribute::Colour).contains(&colour),
+                "{answer:?} -> {:?}",
+                vals(&f, Attribute::Colour)
+            );
+        }
+    }
+
+    #[test]
+    fn synonyms_of_materials_shapes_sizes_and_rooms() {
+        let f = facts(
+            "Cedar, roundish and rather diminutive; it's in the breakfast room.",
+            "table",
+        );
+        assert_eq!(vals(&f, Attribute::Material), vec!["wood"]);
+        assert_eq!(vals(&f, Attribute::Shape), vec!["round"]);
+        assert_eq!(vals(&f, Attribute::Size), vec!["small"]);
+        assert_eq!(vals(&f, Attribute::Room), vec!["dining room"]);
+        let g = facts("A corduroy chesterfield up on the landing.", "sofa");
+        assert_eq!(vals(&g, Attribute::Material), vec!["fabric"]);
+        assert_eq!(vals(&g, Attribute::Room), vec!["hallway"]);
+        assert_eq!(g.category.as_deref(), Some("sofa"));
+    }
+
+    #[test]
+    fn negations_and_contrasts() {
+        let f = facts("Not the crimson one, the cobalt-ish one.", "stool");
+        assert_eq!(negs(&f, Attribute::Colour), vec!["red"]);
+        assert_eq!(vals(&f, Attribute::Colour), vec!["blue"]);
+        let g = facts(
+            "It isn't made of glass - it's melamine, and it's not square.",
+            "table",
+        );
+        assert_eq!(negs(&g, Attribute::Material), vec!["glass"]);
+        assert_eq!(vals(&g, Attribute::Material), vec!["plastic"]);
+        assert_eq!(negs(&g, Attribute::Shape), vec!["square"]);
+    }
+
+    #[test]
+    fn hedges_are_marked_and_relative_phrases_name_neighbours() {
+        let f = facts(
+            "Presumably teal, I can't recall. The one beside the chest of drawers.",
+            "lamp",
+        );
+        assert!(vals(&f, Attribute::Nearby).contains(&"dresser"), "{f:?}");
+        let m = find_mentions(
+            BuiltinLanguage::new().lexicon(),
+            "Presumably teal, I can't recall.",
+            Some("lamp"),
+        );
+        assert!(m.iter().all(|x| x.hedged));
+    }
+
+    #[test]
+    fn irrelevant_detail_adds_no_fact() {
+        let plain = facts("It's an ochre wicker armchair.", "armchair");
+        let chatty = facts(
+            "Oh goodness, my grandmother sat in it every Sunday. It's an ochre wicker armchair. \
+             We painted the walls last spring.",
+            "armchair",
+        );
+        assert_eq!(plain.facts, chatty.facts);
+        assert!(!chatty.notes.is_empty());
+    }
+
+    #[test]
+    fn parsing_time_is_linear_in_the_answer_length() {
+        let unit =
+            "A slate-grey ottoman, not the cobalt one; maybe suede, by the loo. One two three. ";
+        let time = |repeats: usize| {
+            let answer = unit.repeat(repeats);
+            let lang = BuiltinLanguage::new();
+            let request = AnswerToFactsRequest {
+                answer,
+                question: Some("Is it blue?".into()),
+                category: Some("stool".into()),
+            };
+            let start = std::time::Instant::now();
+            let f = lang.answer_to_facts(&request).unwrap();
+            assert!(f.values(Attribute::Colour).any(|c| c == "grey"));
+            start.elapsed().as_secs_f64()
+        };
+        let small = (0..3).map(|_| time(200)).fold(f64::INFINITY, f64::min);
+        let large = (0..3).map(|_| time(3200)).fold(f64::INFINITY, f64::min);
+        // 16 times the text: linear is ~16x; quadratic would be ~256x. Allow noise on a busy
+        // machine.
+        assert!(large < small * 60.0 + 0.05, "{small:.4} s -> {large:.4} s");
+    }
+}

@@ -4,6 +4,8 @@
 //! people use for household objects, rooms and attributes, and maps each synonym to one
 //! canonical value ("couch" -> "sofa", "gray" -> "grey", "fridge" -> "refrigerator").
 
+use std::collections::HashMap;
+
 use crate::types::Attribute;
 
 /// What a lexicon term names.
@@ -740,6 +742,539 @@ const PLACEMENTS: &[(&str, &[&str])] = &[
     ),
 ];
 
+/// Everyday colour names, decorator and paint-chart words, each mapped to the nearest
+/// canonical colour (a near-colour is read as its nearest value: "ochre" is yellow).
+const NEAR_COLOURS: &[(&str, &[&str])] = &[
+    (
+        "white",
+        &[
+            "pearl",
+            "alabaster",
+            "eggshell",
+            "chalk",
+            "chalk white",
+            "bright white",
+            "milk white",
+            "milky white",
+            "snow",
+            "porcelain white",
+            "bone white",
+            "pure white",
+        ],
+    ),
+    (
+        "black",
+        &[
+            "ebony",
+            "onyx",
+            "coal",
+            "coal black",
+            "inky",
+            "ink black",
+            "jet",
+            "obsidian",
+            "raven",
+            "inky black",
+            "ebony black",
+        ],
+    ),
+    (
+        "grey",
+        &[
+            "slate",
+            "slate grey",
+            "slate gray",
+            "graphite",
+            "gunmetal",
+            "smoky grey",
+            "smoky gray",
+            "smoke grey",
+            "dove grey",
+            "dove gray",
+            "stone grey",
+            "silver grey",
+            "ash grey",
+            "ash gray",
+            "mid grey",
+            "grey ish",
+        ],
+    ),
+    (
+        "brown",
+        &[
+            "hazel",
+            "cinnamon",
+            "toffee",
+            "coffee",
+            "mocha",
+            "nut brown",
+            "russet",
+            "bronze",
+            "umber",
+            "sepia",
+            "cocoa",
+            "camel brown",
+            "mid brown",
+            "coffee coloured",
+            "coffee colored",
+            "honey brown",
+        ],
+    ),
+    (
+        "dark brown",
+        &[
+            "dark chocolate",
+            "deep chocolate",
+            "coffee brown",
+            "wenge",
+            "walnut brown",
+            "dark walnut",
+            "chocolate coloured",
+            "chocolate colored",
+        ],
+    ),
+    (
+        "beige",
+        &[
+            "ecru",
+            "oatmeal",
+            "biscuit",
+            "buff",
+            "sandy",
+            "champagne",
+            "nude",
+            "fawn",
+            "camel",
+            "stone coloured",
+            "stone colored",
+            "sand coloured",
+            "sand colored",
+            "putty",
+            "off beige",
+        ],
+    ),
+    (
+        "red",
+        &[
+            "ruby",
+            "cherry",
+            "cherry red",
+            "wine",
+            "wine red",
+            "claret",
+            "brick",
+            "brick red",
+            "cardinal",
+            "tomato",
+            "tomato red",
+            "vermilion",
+            "oxblood",
+            "fire engine red",
+            "blood red",
+            "rust red",
+        ],
+    ),
+    (
+        "blue",
+        &[
+            "azure",
+            "cobalt",
+            "cerulean",
+            "sapphire",
+            "denim",
+            "denim blue",
+            "cornflower",
+            "powder blue",
+            "baby blue",
+            "aqua",
+            "cyan",
+            "periwinkle",
+            "steel blue",
+            "electric blue",
+            "pale blue",
+        ],
+    ),
+    (
+        "navy",
+        &[
+            "indigo",
+            "marine",
+            "marine blue",
+            "ink blue",
+            "oxford blue",
+            "prussian blue",
+            "midnight",
+            "deep navy",
+            "dark navy",
+        ],
+    ),
+    (
+        "green",
+        &[
+            "jade",
+            "moss",
+            "moss green",
+            "forest",
+            "forest green",
+            "bottle green",
+            "pea green",
+            "chartreuse",
+            "pistachio",
+            "avocado",
+            "seafoam",
+            "hunter green",
+            "lime green",
+            "khaki green",
+        ],
+    ),
+    (
+        "yellow",
+        &[
+            "ochre",
+            "canary",
+            "canary yellow",
+            "sunflower",
+            "butter",
+            "butter yellow",
+            "saffron",
+            "honey",
+            "buttercup",
+            "primrose",
+            "lemon yellow",
+        ],
+    ),
+    (
+        "orange",
+        &[
+            "apricot",
+            "coral",
+            "peach",
+            "copper",
+            "burnt orange",
+            "pumpkin",
+            "ginger",
+            "tangerine orange",
+            "copper orange",
+            "coral orange",
+        ],
+    ),
+    (
+        "pink",
+        &[
+            "blush",
+            "fuchsia",
+            "hot pink",
+            "bubblegum",
+            "candy pink",
+            "baby pink",
+            "dusty rose",
+            "dusty pink",
+            "rosy",
+            "flamingo",
+        ],
+    ),
+    (
+        "purple",
+        &[
+            "aubergine",
+            "eggplant",
+            "grape",
+            "amethyst",
+            "orchid",
+            "heather",
+            "deep violet",
+            "grape purple",
+            "damson",
+        ],
+    ),
+    (
+        "silver",
+        &[
+            "pewter",
+            "platinum",
+            "nickel",
+            "chromed",
+            "brushed silver",
+            "chrome coloured",
+            "chrome colored",
+            "silver coloured",
+            "silver colored",
+        ],
+    ),
+];
+
+/// More material words: wood species, trade names, fabric weaves.
+const MORE_MATERIALS: &[(&str, &[&str])] = &[
+    (
+        "wood",
+        &[
+            "beech",
+            "maple",
+            "cherry wood",
+            "ash wood",
+            "bamboo",
+            "mdf",
+            "veneer",
+            "veneered",
+            "cedar",
+            "rosewood",
+            "chipboard",
+            "particle board",
+            "solid wood",
+            "wood built",
+            "woodwork",
+            "mango wood",
+        ],
+    ),
+    (
+        "metal",
+        &[
+            "cast iron",
+            "chrome plated",
+            "brushed steel",
+            "brushed aluminium",
+            "brushed aluminum",
+            "tin",
+            "zinc",
+            "alloy",
+            "metalwork",
+        ],
+    ),
+    (
+        "plastic",
+        &[
+            "resin",
+            "moulded plastic",
+            "molded plastic",
+            "pvc",
+            "melamine",
+            "polycarbonate",
+            "hard plastic",
+            "perspex",
+            "plexiglass",
+        ],
+    ),
+    (
+        "fabric",
+        &[
+            "tweed",
+            "chenille",
+            "corduroy",
+            "felt",
+            "microfiber",
+            "microfibre",
+            "polyester",
+            "upholstery",
+            "boucle",
+            "jute",
+            "suede like",
+            "soft furnishing",
+        ],
+    ),
+    (
+        "leather",
+        &[
+            "hide",
+            "nappa",
+            "nappa leather",
+            "bonded leather",
+            "pleather",
+            "vegan leather",
+        ],
+    ),
+    (
+        "glass",
+        &[
+            "frosted",
+            "frosted glass",
+            "smoked glass",
+            "clear glass",
+            "see through",
+            "transparent",
+            "translucent",
+        ],
+    ),
+    (
+        "ceramic",
+        &[
+            "stoneware",
+            "earthenware",
+            "china",
+            "terracotta",
+            "glazed",
+            "clay",
+            "tiled",
+        ],
+    ),
+    (
+        "marble",
+        &[
+            "travertine",
+            "quartz",
+            "limestone",
+            "terrazzo",
+            "polished stone",
+            "marble topped",
+            "granite like",
+        ],
+    ),
+    (
+        "wicker",
+        &["seagrass", "woven cane", "raffia", "willow", "woven rattan"],
+    ),
+];
+
+/// More texture, shape and size words.
+const MORE_TEXTURES: &[(&str, &[&str])] = &[
+    (
+        "smooth",
+        &[
+            "uniform",
+            "unpatterned",
+            "patternless",
+            "satin",
+            "solid",
+            "shiny",
+            "lacquered",
+        ],
+    ),
+    (
+        "striped",
+        &[
+            "banded",
+            "pinstripe",
+            "stripe patterned",
+            "with stripes",
+            "stripey",
+        ],
+    ),
+    (
+        "checkered",
+        &[
+            "checks",
+            "windowpane",
+            "houndstooth",
+            "chessboard",
+            "checkerboard patterned",
+        ],
+    ),
+    (
+        "wood grain",
+        &["knotty", "natural grain", "visible grain", "grain"],
+    ),
+    (
+        "dotted",
+        &["dots", "dotty", "polka", "spots", "flecked", "speckles"],
+    ),
+];
+
+/// More shape words.
+const MORE_SHAPES: &[(&str, &[&str])] = &[
+    (
+        "rectangular",
+        &["rectangle shaped", "long and rectangular", "straight edged"],
+    ),
+    (
+        "square",
+        &[
+            "squarish",
+            "square ish",
+            "cube like",
+            "boxlike square",
+            "four square",
+        ],
+    ),
+    (
+        "round",
+        &[
+            "circle",
+            "circle shaped",
+            "roundish",
+            "ovoid",
+            "elliptical",
+            "disc shaped",
+        ],
+    ),
+    (
+        "tall",
+        &["lanky", "slender", "high and narrow", "tall and thin"],
+    ),
+    (
+        "low",
+        &[
+            "low to ground",
+            "low to the ground",
+            "flat and low",
+            "stubby",
+            "low profile",
+        ],
+    ),
+];
+
+/// More size words.
+const MORE_SIZES: &[(&str, &[&str])] = &[
+    (
+        "small",
+        &[
+            "smallish",
+            "pint sized",
+            "miniature",
+            "diminutive",
+            "undersized",
+        ],
+    ),
+    (
+        "medium",
+        &[
+            "normal sized",
+            "average",
+            "mid size",
+            "midsize",
+            "medium size",
+            "mid sized",
+        ],
+    ),
+    (
+        "large",
+        &[
+            "hefty", "roomy", "enormous", "bulky", "generous", "jumbo", "oversize",
+        ],
+    ),
+];
+
+/// More room names.
+const MORE_ROOMS: &[(&str, &[&str])] = &[
+    (
+        "living room",
+        &["front room", "tv room", "lounge room", "great room"],
+    ),
+    ("kitchen", &["kitchen area", "kitchen space", "galley"]),
+    ("bedroom", &["spare bedroom", "spare room", "bedchamber"]),
+    ("bathroom", &["shower room", "loo", "lavatory room"]),
+    (
+        "dining room",
+        &["dinette", "dining space", "breakfast room"],
+    ),
+    ("office", &["home study", "library"]),
+    ("hallway", &["landing", "vestibule", "mudroom"]),
+    ("laundry room", &["utility", "utility area"]),
+    ("storage room", &["closet room", "pantry", "lumber room"]),
+];
+
+/// More object names.
+const LANDMARK_CATEGORIES: &[(&str, &[&str])] = &[
+    ("sofa", &["chesterfield", "daybed"]),
+    (
+        "nightstand",
+        &["bedside cabinet", "night table", "bedside stand"],
+    ),
+    ("dresser", &["chest of drawers", "chest"]),
+    ("picture", &["framed print", "art print", "wall hanging"]),
+    ("bookshelf", &["book shelves", "bookshelves"]),
+    ("refrigerator", &["fridge freezer"]),
+    ("window", &["window seat", "bay window"]),
+];
+
 /// Pairs of look-alike categories (a real detector confuses them).
 const LOOK_ALIKES: &[(&str, &str)] = &[
     ("chair", "armchair"),
@@ -820,9 +1355,12 @@ struct Entry {
     canonical: &'static str,
 }
 
-/// The vocabulary with its multi-word phrases split, longest phrases first.
+/// The vocabulary with its multi-word phrases split, longest phrases first, indexed by first
+/// word so that finding the terms of a text takes time linear in its length.
 pub struct Lexicon {
     entries: Vec<Entry>,
+    /// First word of a phrase -> indices into `entries`, ascending (longest phrases first).
+    by_first_word: HashMap<&'static str, Vec<usize>>,
 }
 
 impl Default for Lexicon {
@@ -841,7 +1379,7 @@ impl Lexicon {
     /// Builds the lexicon from the tables above.
     pub fn new() -> Self {
         let mut entries = Vec::new();
-        let groups: [(SynonymTable, TermKind); 8] = [
+        let groups: [(SynonymTable, TermKind); 15] = [
             (CATEGORIES, TermKind::Category),
             (ROOMS, TermKind::Attribute(Attribute::Room)),
             (COLOURS, TermKind::Attribute(Attribute::Colour)),
@@ -850,6 +1388,13 @@ impl Lexicon {
             (SHAPES, TermKind::Attribute(Attribute::Shape)),
             (SIZES, TermKind::Attribute(Attribute::Size)),
             (PLACEMENTS, TermKind::Attribute(Attribute::Placement)),
+            (MORE_ROOMS, TermKind::Attribute(Attribute::Room)),
+            (NEAR_COLOURS, TermKind::Attribute(Attribute::Colour)),
+            (MORE_MATERIALS, TermKind::Attribute(Attribute::Material)),
+            (MORE_TEXTURES, TermKind::Attribute(Attribute::Texture)),
+            (MORE_SHAPES, TermKind::Attribute(Attribute::Shape)),
+            (MORE_SIZES, TermKind::Attribute(Attribute::Size)),
+            (LANDMARK_CATEGORIES, TermKind::Category),
         ];
         for (table, kind) in groups {
             for (canonical, phrases) in table {
@@ -870,22 +1415,54 @@ impl Lexicon {
         }
         // Longest phrases first; a stable sort keeps the table order among equals.
         entries.sort_by_key(|e| std::cmp::Reverse(e.tokens.len()));
-        Self { entries }
+        let mut by_first_word: HashMap<&'static str, Vec<usize>> = HashMap::new();
+        for (k, e) in entries.iter().enumerate() {
+            if let Some(first) = e.tokens.first() {
+                by_first_word.entry(first).or_default().push(k);
+            }
+        }
+        Self {
+            entries,
+            by_first_word,
+        }
     }
 
-    /// Finds the non-overlapping terms of a token stream, longest match first, left to right.
+    /// The first entry (in longest-first order) that matches the tokens at `tokens[0..]`.
+    fn entry_at(&self, tokens: &[String]) -> Option<&Entry> {
+        let first = tokens.first()?;
+        // A token matches a first word as itself or with a plural "-s" / "-es" removed.
+        let keys = [
+            Some(first.as_str()),
+            first.strip_suffix('s'),
+            first.strip_suffix("es"),
+        ];
+        let mut best: Option<usize> = None;
+        for key in keys.into_iter().flatten() {
+            for &k in self.by_first_word.get(key).map_or(&[][..], Vec::as_slice) {
+                if best.is_some_and(|b| b <= k) {
+                    break;
+                }
+                let Some(e) = self.entries.get(k) else {
+                    continue;
+                };
+                let matches = e.tokens.len() <= tokens.len()
+                    && e.tokens.iter().zip(tokens).all(|(w, t)| word_matches(t, w));
+                if matches {
+                    best = Some(k);
+                    break;
+                }
+            }
+        }
+        best.and_then(|k| self.entries.get(k))
+    }
+
+    /// Finds the non-overlapping terms of a token stream, longest match first, left to right,
+    /// in time linear in the number of tokens.
     pub fn find_terms(&self, tokens: &[String]) -> Vec<TermMatch> {
         let mut found = Vec::new();
         let mut i = 0;
         while i < tokens.len() {
-            let hit = self.entries.iter().find(|e| {
-                e.tokens.len() <= tokens.len() - i
-                    && e.tokens
-                        .iter()
-                        .zip(&tokens[i..])
-                        .all(|(w, t)| word_matches(t, w))
-            });
-            match hit {
+            match self.entry_at(tokens.get(i..).unwrap_or(&[])) {
                 Some(e) => {
                     found.push(TermMatch {
                         start: i,
@@ -1021,6 +1598,10 @@ pub fn tokenize(text: &str) -> Vec<String> {
     out
 }
 
+/// The longest run of number words [`parse_number`] reads ("two hundred and fifty five" is
+/// five); longer runs are cut there, which keeps reading a text linear in its length.
+pub const MAX_NUMBER_TOKENS: usize = 8;
+
 fn small_number(word: &str) -> Option<f64> {
     let n = match word {
         "zero" => 0.0,
@@ -1086,7 +1667,7 @@ pub fn parse_number(tokens: &[String], start: usize) -> Option<(f64, usize)> {
     let mut used = 0;
     let mut i = start;
     let mut any = false;
-    while let Some(t) = tokens.get(i) {
+    while let Some(t) = tokens.get(i).filter(|_| i - start < MAX_NUMBER_TOKENS) {
         if let Some(v) = small_number(t) {
             if v == 0.5 {
                 // "half" alone or after "and".

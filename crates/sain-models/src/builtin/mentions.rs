@@ -69,12 +69,17 @@ pub fn find_mentions(lexicon: &Lexicon, text: &str, subject: Option<&str>) -> Ve
         }
     }
     // Negation: tokens covered by a negator's scope.
-    let term_starts: Vec<usize> = terms.iter().map(|t| t.start).collect();
+    let mut term_starts_at = vec![false; tokens.len() + 1];
+    for t in &terms {
+        if let Some(s) = term_starts_at.get_mut(t.start) {
+            *s = true;
+        }
+    }
     let mut negated = vec![false; tokens.len()];
     for (i, t) in tokens.iter().enumerate() {
         let starts_scope = if t == "no" {
             // "no stripes" negates; "No, it is red" does not.
-            term_starts.contains(&(i + 1))
+            term_starts_at.get(i + 1).copied().unwrap_or(false)
         } else {
             is_negator(t)
         };
@@ -99,6 +104,7 @@ pub fn find_mentions(lexicon: &Lexicon, text: &str, subject: Option<&str>) -> Ve
             })
             .map(|t| t.canonical.to_string())
     });
+    let modifies_other = modifies_other_objects(&terms, subject.as_deref());
     terms
         .iter()
         .enumerate()
@@ -111,39 +117,44 @@ pub fn find_mentions(lexicon: &Lexicon, text: &str, subject: Option<&str>) -> Ve
                 .copied()
                 .unwrap_or(false),
             clause: clause_at(term.start),
-            modifies_other: modifies_other_object(&terms, k, subject.as_deref()),
+            modifies_other: modifies_other.get(k).copied().unwrap_or(false),
             start: term.start,
         })
         .collect()
 }
 
-/// Whether the adjective-like term `terms[k]` is followed, through a chain of adjacent
-/// adjective terms, by a category other than the subject.
-fn modifies_other_object(terms: &[TermMatch], k: usize, subject: Option<&str>) -> bool {
-    let Some(term) = terms.get(k) else {
-        return false;
-    };
-    if matches!(
-        term.kind,
-        TermKind::Category
-            | TermKind::Attribute(Attribute::Placement)
-            | TermKind::Attribute(Attribute::Nearby)
-    ) {
-        return false;
+/// For each term, whether it is an adjective-like term followed, through a chain of adjacent
+/// adjective terms (one filler token allowed between them: "red and white sofa"), by a
+/// category other than the subject. Computed right to left, so linear in the number of terms.
+fn modifies_other_objects(terms: &[TermMatch], subject: Option<&str>) -> Vec<bool> {
+    // chain[k]: what the chain starting after term k reaches.
+    let mut chain = vec![false; terms.len()];
+    for k in (0..terms.len()).rev() {
+        let (Some(term), next) = (terms.get(k), terms.get(k + 1)) else {
+            continue;
+        };
+        chain[k] = match next {
+            Some(next) if next.start <= term.end + 1 => match next.kind {
+                TermKind::Category => subject != Some(next.canonical),
+                TermKind::Attribute(Attribute::Placement) => false,
+                TermKind::Attribute(_) => chain.get(k + 1).copied().unwrap_or(false),
+            },
+            _ => false,
+        };
     }
-    let mut end = term.end;
-    for next in terms.iter().skip(k + 1) {
-        // Allow one filler token ("red and white sofa", "wooden, round table").
-        if next.start > end + 1 {
-            return false;
-        }
-        match next.kind {
-            TermKind::Category => return subject != Some(next.canonical),
-            TermKind::Attribute(Attribute::Placement) => return false,
-            TermKind::Attribute(_) => end = next.end,
-        }
-    }
-    false
+    terms
+        .iter()
+        .zip(chain)
+        .map(|(term, reaches_other)| {
+            let adjective_like = !matches!(
+                term.kind,
+                TermKind::Category
+                    | TermKind::Attribute(Attribute::Placement)
+                    | TermKind::Attribute(Attribute::Nearby)
+            );
+            adjective_like && reaches_other
+        })
+        .collect()
 }
 
 /// Turns mentions into facts about the subject: attributes of the subject become facts,
@@ -379,7 +390,13 @@ const FILLER: &[&str] = &[
 pub fn unparsed_remainder(lexicon: &Lexicon, text: &str) -> Option<String> {
     let tokens = tokenize(text);
     let terms = lexicon.find_terms(&tokens);
-    let covered = |i: usize| terms.iter().any(|t| t.start <= i && i < t.end);
+    let mut covered_at = vec![false; tokens.len()];
+    for t in &terms {
+        for c in covered_at.iter_mut().take(t.end).skip(t.start) {
+            *c = true;
+        }
+    }
+    let covered = |i: usize| covered_at.get(i).copied().unwrap_or(false);
     let words: Vec<&str> = tokens
         .iter()
         .enumerate()

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::OracleError;
+use super::{OracleError, Phrasing};
 
 /// Rules of the oracle. Distances in metres, angles in degrees (this is configuration, the
 /// edge of the system; the oracle works in radians inside).
@@ -32,6 +32,10 @@ pub struct OracleConfig {
     /// A route question asked with less than this much path (or geodesic distance) left is
     /// answered "it is right here", metres.
     pub at_goal_path_m: f64,
+    /// The phrasing table information answers are worded with: `"default"`, or
+    /// `"test-alternate"` (a second table with other synonyms and frames, for tests that
+    /// check the agent's parser is not tuned to the default one).
+    pub phrasing: Phrasing,
 }
 
 impl Default for OracleConfig {
@@ -46,6 +50,7 @@ impl Default for OracleConfig {
             disambiguation_max_path_m: 3.0,
             min_visible_pixels: 150,
             at_goal_path_m: 0.5,
+            phrasing: Phrasing::Default,
         }
     }
 }
@@ -166,6 +171,10 @@ mod tests {
         let c: OracleConfig = serde_json::from_str(r#"{"route_horizon_m": 6.0}"#).unwrap();
         assert_eq!(c.route_horizon_m, 6.0);
         assert_eq!(c.min_visible_pixels, 150);
+        assert_eq!(c.phrasing, Phrasing::Default);
+        let t: OracleConfig = serde_json::from_str(r#"{"phrasing": "test-alternate"}"#).unwrap();
+        assert_eq!(t.phrasing, Phrasing::TestAlternate);
+        assert!(serde_json::from_str::<OracleConfig>(r#"{"phrasing": "pirate"}"#).is_err());
         assert!(serde_json::from_str::<OracleConfig>(r#"{"horizon": 6.0}"#).is_err());
     }
 }

@@ -10,8 +10,9 @@
 
 use rand::Rng;
 
-use super::phrasing::{chance, join_list, pick, pick_index, with_article};
+use super::phrasing::{capitalise, chance, join_list, pick, pick_index, with_article};
 use super::text::{contains_any, mentioned_values, starts_with, tokens, without_leading_fillers};
+use super::words::{FrameStyle, ValueKind, WordTables};
 use crate::catalogue::{Category, Colour, Material, RoomType, Shape, SizeClass, Texture};
 use crate::house::{House, Object};
 
@@ -362,58 +363,100 @@ pub(crate) fn parse_request(words: &[String]) -> (InfoRequest, bool) {
     }
 }
 
-/// The target's facts in speakable form.
+/// The target's facts in speakable form, worded by one phrasing table.
 struct Facts<'a> {
     object: &'a Object,
     house: &'a House,
+    words: &'a WordTables,
 }
 
 impl Facts<'_> {
-    fn category(&self) -> &'static str {
-        self.object.annotation.category.name()
+    fn chatty(&self) -> bool {
+        self.words.style == FrameStyle::Chatty
     }
-    fn colour(&self) -> &'static str {
-        self.object.annotation.colour.name()
+    fn say<R: Rng>(&self, kind: ValueKind, name: &str, rng: &mut R) -> String {
+        self.words.word(kind, name, rng)
     }
-    fn material(&self) -> &'static str {
-        self.object.annotation.material.name()
+    fn category<R: Rng>(&self, rng: &mut R) -> String {
+        self.say(
+            ValueKind::Category,
+            self.object.annotation.category.name(),
+            rng,
+        )
     }
-    fn material_adjective(&self) -> &'static str {
-        material_adjective(self.object.annotation.material)
+    fn colour<R: Rng>(&self, rng: &mut R) -> String {
+        self.say(ValueKind::Colour, self.object.annotation.colour.name(), rng)
     }
-    fn texture(&self) -> &'static str {
-        self.object.annotation.texture.name()
+    fn material<R: Rng>(&self, rng: &mut R) -> String {
+        self.say(
+            ValueKind::Material,
+            self.object.annotation.material.name(),
+            rng,
+        )
     }
-    fn shape(&self) -> &'static str {
-        self.object.annotation.shape.name()
+    fn texture<R: Rng>(&self, rng: &mut R) -> String {
+        self.say(
+            ValueKind::Texture,
+            self.object.annotation.texture.name(),
+            rng,
+        )
     }
-    fn size(&self) -> &'static str {
-        self.object.annotation.size.name()
+    fn shape<R: Rng>(&self, rng: &mut R) -> String {
+        self.say(ValueKind::Shape, self.object.annotation.shape.name(), rng)
     }
-    fn room(&self) -> &'static str {
-        self.object.annotation.room_type.name()
+    fn size<R: Rng>(&self, rng: &mut R) -> String {
+        self.say(ValueKind::Size, self.object.annotation.size.name(), rng)
     }
-    fn placement(&self) -> Option<&str> {
+    fn room<R: Rng>(&self, rng: &mut R) -> String {
+        self.say(
+            ValueKind::Room,
+            self.object.annotation.room_type.name(),
+            rng,
+        )
+    }
+    /// The placement with its object names in the table's words.
+    fn placement<R: Rng>(&self, rng: &mut R) -> Option<String> {
         let p = self.object.annotation.placement.trim();
-        (!p.is_empty() && !p.chars().any(|c| c.is_ascii_digit())).then_some(p)
+        if p.is_empty() || p.chars().any(|c| c.is_ascii_digit()) {
+            return None;
+        }
+        Some(reword_categories(p, self.words, rng))
     }
 
-    /// Nearby objects as "a brown table", nearest first, at most `max`.
-    fn nearby(&self, max: usize) -> Vec<String> {
+    /// Nearby objects as "a navy couch", nearest first, at most `max`.
+    fn nearby<R: Rng>(&self, max: usize, rng: &mut R) -> Vec<String> {
         self.object
             .annotation
             .nearby
             .iter()
             .take(max)
-            .map(|category| match self.nearest_other(*category) {
-                Some(o) => with_article(&format!(
-                    "{} {}",
-                    o.annotation.colour.name(),
-                    category.name()
-                )),
-                None => with_article(category.name()),
+            .map(|category| {
+                let noun = self.say(ValueKind::Category, category.name(), rng);
+                match self.nearest_other(*category) {
+                    Some(o) if chance(rng, 0.6) => {
+                        let colour = self.say(ValueKind::Colour, o.annotation.colour.name(), rng);
+                        with_article(&format!("{colour} {noun}"))
+                    }
+                    _ => with_article(&noun),
+                }
             })
             .collect()
+    }
+
+    /// A relative phrase naming where the target is ("the one next to the couch"), from its
+    /// nearest neighbour or its placement.
+    fn relative<R: Rng>(&self, rng: &mut R) -> Option<String> {
+        let first = self.object.annotation.nearby.first().copied();
+        let placement = self.placement(rng);
+        match (first, placement) {
+            (Some(c), p) if p.is_none() || chance(rng, 0.5) => {
+                let noun = self.say(ValueKind::Category, c.name(), rng);
+                let rel = pick(rng, &["next to", "by", "beside", "close to"]);
+                Some(format!("the one {rel} the {noun}"))
+            }
+            (_, Some(p)) => Some(format!("the one {p}")),
+            _ => None,
+        }
     }
 
     /// The object of `category` nearest to the target, other than the target.
@@ -430,7 +473,45 @@ impl Facts<'_> {
     }
 }
 
-/// The adjective of a material ("wooden" for wood).
+/// `text` with every catalogue category name in it replaced by a word of the table (longest
+/// names first, whole words only).
+fn reword_categories<R: Rng>(text: &str, words: &WordTables, rng: &mut R) -> String {
+    let mut names: Vec<&'static str> = Category::ALL.iter().map(|c| c.name()).collect();
+    names.sort_by_key(|n| std::cmp::Reverse(n.len()));
+    let mut out = text.to_string();
+    for name in names {
+        if let Some(at) = find_word(&out, name) {
+            let word = words.word(ValueKind::Category, name, rng);
+            out.replace_range(at..at + name.len(), &word);
+        }
+    }
+    out
+}
+
+/// Byte offset of the first whole-word occurrence of `word` in `text`.
+fn find_word(text: &str, word: &str) -> Option<usize> {
+    let mut from = 0;
+    while let Some(rel) = text.get(from..)?.find(word) {
+        let at = from + rel;
+        let end = at + word.len();
+        let before_ok = text[..at]
+            .chars()
+            .next_back()
+            .is_none_or(|c| !c.is_alphanumeric());
+        let after_ok = text[end..]
+            .chars()
+            .next()
+            .is_none_or(|c| !c.is_alphanumeric());
+        if before_ok && after_ok {
+            return Some(at);
+        }
+        from = end;
+    }
+    None
+}
+
+/// The adjective of a material in catalogue words ("wooden" for wood); used to read
+/// captions, which the world writes in catalogue words.
 pub(crate) fn material_adjective(material: Material) -> &'static str {
     match material {
         Material::Wood => "wooden",
@@ -438,56 +519,55 @@ pub(crate) fn material_adjective(material: Material) -> &'static str {
     }
 }
 
-/// The adjective of a size class ("medium-sized" for medium).
-fn size_adjective(size: SizeClass) -> &'static str {
-    match size {
-        SizeClass::Medium => "medium-sized",
-        other => other.name(),
-    }
-}
-
-/// Answers an information question about `target`.
+/// Answers an information question about `target`, worded with `words`.
 pub(crate) fn answer_information<R: Rng>(
     house: &House,
     target: &Object,
     question: &str,
+    words: &WordTables,
     rng: &mut R,
 ) -> String {
     let all = tokens(question);
-    let words = without_leading_fillers(&all);
+    let question_words = without_leading_fillers(&all);
     let facts = Facts {
         object: target,
         house,
+        words,
     };
-    let (request, yes_no) = parse_request(words);
-    match request {
+    let (request, yes_no) = parse_request(question_words);
+    let mut text = match request {
         InfoRequest::General => describe(&facts, rng),
         InfoRequest::Unknown => dont_know(&facts, rng),
         InfoRequest::Topics(topics) => {
             let mut topics = topics;
             // "Where is it?" names both room and placement; keep them together.
-            if topics.contains(&InfoTopic::Room) && topics.contains(&InfoTopic::Placement) {
+            let joined =
+                topics.contains(&InfoTopic::Room) && topics.contains(&InfoTopic::Placement);
+            if joined {
                 topics.retain(|t| *t != InfoTopic::Placement);
-                let parts: Vec<String> = topics
-                    .iter()
-                    .map(|t| {
-                        if *t == InfoTopic::Room {
-                            where_answer(&facts, rng)
-                        } else {
-                            topic_answer(&facts, *t, words, yes_no, rng)
-                        }
-                    })
-                    .collect();
-                return parts.join(" ");
             }
             let parts: Vec<String> = topics
                 .iter()
-                .map(|t| topic_answer(&facts, *t, words, yes_no, rng))
+                .map(|t| {
+                    if joined && *t == InfoTopic::Room {
+                        where_answer(&facts, rng)
+                    } else {
+                        topic_answer(&facts, *t, question_words, yes_no, rng)
+                    }
+                })
                 .collect();
             parts.join(" ")
         }
+    };
+    if chance(rng, ASIDE_PROBABILITY) {
+        text.push(' ');
+        text.push_str(pick(rng, words.asides));
     }
+    text.trim_end().to_string()
 }
+
+/// Chance that an answer ends with a sentence that says nothing about the target.
+const ASIDE_PROBABILITY: f64 = 0.2;
 
 /// "Yes, ..." / "No, ..." when a yes/no question names exactly one value of the topic.
 fn verdict<T: Copy + PartialEq>(
@@ -520,6 +600,26 @@ fn with_verdict(verdict: Option<&str>, sentence: String) -> String {
     }
 }
 
+/// One sentence stating `value` (an adjective) about the target, in the table's frames.
+fn adjective_sentence<R: Rng>(f: &Facts, value: &str, noun: &str, rng: &mut R) -> String {
+    let cat = f.category(rng);
+    if f.chatty() {
+        match pick_index(rng, 4) {
+            0 => format!("Oh, that one's {value}."),
+            1 => format!("{}, I'd say.", capitalise(value)),
+            2 => format!("Mostly {value}, the whole {cat}."),
+            _ => format!("You're after {} {cat}.", with_article(value)),
+        }
+    } else {
+        match pick_index(rng, 4) {
+            0 => format!("It is {value}."),
+            1 => format!("The {cat} is {value}."),
+            2 => format!("Its {noun} is {value}."),
+            _ => format!("It's {} {cat}.", with_article(value)),
+        }
+    }
+}
+
 fn topic_answer<R: Rng>(
     f: &Facts,
     topic: InfoTopic,
@@ -528,64 +628,52 @@ fn topic_answer<R: Rng>(
     rng: &mut R,
 ) -> String {
     let a = &f.object.annotation;
-    let cat = f.category();
     match topic {
         InfoTopic::Colour => {
             let v = verdict(words, yes_no, COLOUR_WORDS, a.colour);
-            let s = match pick_index(rng, 4) {
-                0 => format!("It is {}.", f.colour()),
-                1 => format!("The {cat} is {}.", f.colour()),
-                2 => format!("Its colour is {}.", f.colour()),
-                _ => format!("It's mostly {}.", f.colour()),
-            };
-            with_verdict(v, s)
+            let colour = f.colour(rng);
+            with_verdict(v, adjective_sentence(f, &colour, "colour", rng))
         }
         InfoTopic::Material => {
             let v = verdict(words, yes_no, MATERIAL_WORDS, a.material);
+            let material = f.material(rng);
             let s = match pick_index(rng, 3) {
-                0 => format!("It is made of {}.", f.material()),
-                1 => format!("The {cat} is {}.", f.material_adjective()),
-                _ => format!("It's {} one.", with_article(f.material_adjective())),
+                0 if !f.chatty() => format!("It is {} piece.", with_article(&material)),
+                0 => format!("It's a {material} thing."),
+                _ => adjective_sentence(f, &material, "material", rng),
             };
             with_verdict(v, s)
         }
         InfoTopic::Texture => {
             let v = verdict(words, yes_no, TEXTURE_WORDS, a.texture);
+            let texture = f.texture(rng);
             let s = match pick_index(rng, 3) {
-                0 => format!("It has {} surface.", with_article(f.texture())),
-                1 => format!("Its surface is {}.", f.texture()),
-                _ => format!("The {cat} has {} finish.", with_article(f.texture())),
+                0 => format!("It has {} surface.", with_article(&texture)),
+                1 if f.chatty() => format!("{} all over.", capitalise(&texture)),
+                1 => format!("Its surface is {texture}."),
+                _ => format!(
+                    "The {} has {} finish.",
+                    f.category(rng),
+                    with_article(&texture)
+                ),
             };
             with_verdict(v, s)
         }
         InfoTopic::Shape => {
             let v = verdict(words, yes_no, SHAPE_WORDS, a.shape);
-            let s = match a.shape {
-                Shape::Tall => {
-                    pick(rng, &["It is tall and narrow.", "It's a tall, narrow one."]).to_string()
-                }
-                Shape::Low => {
-                    pick(rng, &["It is low and wide.", "It's a low, wide one."]).to_string()
-                }
-                _ => match pick_index(rng, 3) {
-                    0 => format!("It is {}.", f.shape()),
-                    1 => format!("It has {} shape.", with_article(f.shape())),
-                    _ => format!("The {cat} is {} in shape.", f.shape()),
-                },
+            let shape = f.shape(rng);
+            let s = match pick_index(rng, 3) {
+                0 => format!("It is {shape} in shape."),
+                _ => adjective_sentence(f, &shape, "shape", rng),
             };
             with_verdict(v, s)
         }
         InfoTopic::Size => {
             let v = verdict(words, yes_no, SIZE_WORDS, a.size);
-            let s = match a.size {
-                SizeClass::Medium => {
-                    pick(rng, &["It is medium-sized.", "It's of medium size."]).to_string()
-                }
-                _ => match pick_index(rng, 3) {
-                    0 => format!("It is {}.", f.size()),
-                    1 => format!("It's {} {cat}.", with_article(f.size())),
-                    _ => format!("The {cat} is fairly {}.", f.size()),
-                },
+            let size = f.size(rng);
+            let s = match pick_index(rng, 3) {
+                0 => format!("The {} is fairly {size}.", f.category(rng)),
+                _ => adjective_sentence(f, &size, "size", rng),
             };
             with_verdict(v, s)
         }
@@ -593,11 +681,11 @@ fn topic_answer<R: Rng>(
             let v = verdict(words, yes_no, ROOM_WORDS, a.room_type);
             with_verdict(v, room_sentence(f, rng))
         }
-        InfoTopic::Placement => match f.placement() {
+        InfoTopic::Placement => match f.placement(rng) {
             Some(p) => match pick_index(rng, 3) {
                 0 => format!("It is {p}."),
-                1 => format!("It stands {p} in the {}.", f.room()),
-                _ => format!("The {cat} is {p}."),
+                1 => format!("It stands {p} in the {}.", f.room(rng)),
+                _ => format!("It's {}.", relative_or(f, &p, rng)),
             },
             None => room_sentence(f, rng),
         },
@@ -605,23 +693,36 @@ fn topic_answer<R: Rng>(
     }
 }
 
+/// The target's relative phrase, or `fallback` placement words.
+fn relative_or<R: Rng>(f: &Facts, fallback: &str, rng: &mut R) -> String {
+    f.relative(rng)
+        .unwrap_or_else(|| format!("the one {fallback}"))
+}
+
 fn room_sentence<R: Rng>(f: &Facts, rng: &mut R) -> String {
-    let room = f.room();
+    let room = f.room(rng);
+    if f.chatty() {
+        return match pick_index(rng, 3) {
+            0 => format!("Try the {room}."),
+            1 => format!("It lives in the {room}."),
+            _ => format!("Over in the {room}."),
+        };
+    }
     match pick_index(rng, 4) {
         0 => format!("It is in the {room}."),
         1 => format!("You can find it in the {room}."),
-        2 => format!("The {} is in the {room}.", f.category()),
+        2 => format!("The {} is in the {room}.", f.category(rng)),
         _ => format!("It's in the {room}."),
     }
 }
 
 fn where_answer<R: Rng>(f: &Facts, rng: &mut R) -> String {
-    let room = f.room();
-    match f.placement() {
+    let room = f.room(rng);
+    match f.placement(rng) {
         Some(p) => match pick_index(rng, 3) {
             0 => format!("It is in the {room}, {p}."),
             1 => format!("Look in the {room}: it is {p}."),
-            _ => format!("The {} is in the {room}, {p}.", f.category()),
+            _ => format!("In the {room}; it's {}.", relative_or(f, &p, rng)),
         },
         None => room_sentence(f, rng),
     }
@@ -633,13 +734,14 @@ fn nearby_answer<R: Rng>(f: &Facts, words: &[String], yes_no: bool, rng: &mut R)
         .into_iter()
         .filter(|c| *c != target_category)
         .collect();
-    let near = f.nearby(3);
+    let near = f.nearby(3, rng);
     if yes_no {
         if let [one] = asked.as_slice() {
+            let noun = f.say(ValueKind::Category, one.name(), rng);
             return if f.object.annotation.nearby.contains(one) {
-                format!("Yes, there is {} next to it.", with_article(one.name()))
+                format!("Yes, there is {} next to it.", with_article(&noun))
             } else if near.is_empty() {
-                format!("No, there is no {} right next to it.", one.name())
+                format!("No, there is no {noun} right next to it.")
             } else {
                 format!("No, it is next to {}.", join_list(&near))
             };
@@ -663,68 +765,93 @@ fn nearby_answer<R: Rng>(f: &Facts, words: &[String], yes_no: bool, rng: &mut R)
     }
 }
 
-/// A description combining several attributes and the room.
+/// The target's visual attributes other than colour, worded by the table, in random order,
+/// smooth texture left out (people rarely say "plain").
+fn visual_words<R: Rng>(f: &Facts, rng: &mut R) -> Vec<String> {
+    let a = &f.object.annotation;
+    let mut out = vec![f.material(rng), f.shape(rng), f.size(rng)];
+    if a.texture != Texture::Smooth {
+        out.push(f.texture(rng));
+    }
+    // Fisher-Yates with the episode's rng.
+    for i in (1..out.len()).rev() {
+        let j = pick_index(rng, i + 1);
+        out.swap(i, j);
+    }
+    out
+}
+
+/// A description naming one or two attributes, the caption in the oracle's words, or a
+/// relative phrase, usually with the room.
 fn describe<R: Rng>(f: &Facts, rng: &mut R) -> String {
-    let cat = f.category();
-    let room = f.room();
-    let colour = f.colour();
-    let madj = f.material_adjective();
-    let shape = f.shape();
-    let noun = pick(rng, &["one", "piece", "unit"]);
-    let caption = caption_phrase(f);
-    let templates = if caption.is_some() { 5 } else { 4 };
-    let mut text = match pick_index(rng, templates) {
-        0 => format!(
-            "The {cat} is {}, {shape}, {madj} {noun} in the {room}.",
-            with_article(colour)
-        ),
-        1 => format!(
-            "It is {} {colour} {madj} {cat} in the {room}.",
-            with_article(size_adjective(f.object.annotation.size))
-        ),
-        2 => format!(
-            "Look for {} {cat} made of {}; it is {shape} and has {} surface. It is in the {room}.",
-            with_article(colour),
-            f.material(),
-            with_article(f.texture())
-        ),
-        3 => format!("It's {colour} and {madj}, {shape}, and it stands in the {room}."),
+    let cat = f.category(rng);
+    let room = f.room(rng);
+    let colour = f.colour(rng);
+    let others = visual_words(f, rng);
+    let count = 1 + pick_index(rng, 2);
+    let mut text = match pick_index(rng, 5) {
+        // One or two attributes, colour first.
+        0 => {
+            let mut adjs = vec![colour.clone()];
+            adjs.extend(others.iter().take(count - 1).cloned());
+            if f.chatty() {
+                format!(
+                    "{} {cat}, over in the {room}.",
+                    capitalise(&with_article(&adjs.join(", ")))
+                )
+            } else {
+                format!(
+                    "It's {} {cat} in the {room}.",
+                    with_article(&adjs.join(" "))
+                )
+            }
+        }
+        // One or two attributes that are not the colour, then the colour.
+        1 => {
+            let adjs: Vec<String> = others.iter().take(count).cloned().collect();
+            format!(
+                "The {cat} is {}, and it's {colour}. It is in the {room}.",
+                join_list(&adjs)
+            )
+        }
+        // The caption, in the oracle's words.
+        2 => match caption_phrase(f, rng) {
+            Some(c) if caption_names_room(f) => format!("It is {c}."),
+            Some(c) => format!("It is {c} in the {room}."),
+            None => format!("It's {} {cat} in the {room}.", with_article(&colour)),
+        },
+        // A relative phrase.
+        3 => match f.relative(rng) {
+            Some(rel) => format!("It's {rel}, the {colour} {cat} in the {room}."),
+            None => format!("It's the {colour} {cat} in the {room}."),
+        },
+        // Several attributes.
         _ => {
-            let c = caption.unwrap_or_default();
-            let mut t = format!("It is {c}");
-            if !c.contains(room) {
-                t.push_str(&format!(" in the {room}"));
-            }
-            t.push('.');
-            let mut missing: Vec<String> = Vec::new();
-            if !c.contains(colour) {
-                missing.push(colour.to_string());
-            }
-            if !c.contains(madj) && !c.contains(f.material()) {
-                missing.push(madj.to_string());
-            }
-            if !c.contains(shape) {
-                missing.push(shape.to_string());
-            }
-            if !missing.is_empty() {
-                t.push_str(&format!(" It is {}.", join_list(&missing)));
-            }
-            t
+            let adjs: Vec<String> = others.iter().take(count + 1).cloned().collect();
+            format!(
+                "Look for {} {cat}: {}. You'll find it in the {room}.",
+                with_article(&colour),
+                join_list(&adjs)
+            )
         }
     };
-    if chance(rng, 0.5) {
-        if let Some(p) = f.placement() {
-            text.push_str(&format!(" It is {p}."));
+    if chance(rng, 0.4) {
+        if let Some(first) = f.nearby(1, rng).first() {
+            text.push_str(&format!(" It is next to {first}."));
         }
-    } else if let Some(first) = f.nearby(1).first() {
-        text.push_str(&format!(" It is next to {first}."));
     }
     text
 }
 
-/// The caption as a noun phrase ("a white front-loading washing machine"), when it is usable
-/// (not empty, no digits).
-fn caption_phrase(f: &Facts) -> Option<String> {
+/// Whether the caption names the target's room type.
+fn caption_names_room(f: &Facts) -> bool {
+    let a = &f.object.annotation;
+    find_word(&a.caption.to_lowercase(), a.room_type.name()).is_some()
+}
+
+/// The caption as a noun phrase, its catalogue words replaced by the table's ("a compact
+/// ivory oak square cabinet in the lounge, ..."), when it is usable (not empty, no digits).
+fn caption_phrase<R: Rng>(f: &Facts, rng: &mut R) -> Option<String> {
     let c = f
         .object
         .annotation
@@ -735,29 +862,52 @@ fn caption_phrase(f: &Facts) -> Option<String> {
     if c.is_empty() || c.chars().any(|ch| ch.is_ascii_digit()) {
         return None;
     }
-    let mut words = c.split_whitespace();
+    let a = &f.object.annotation;
+    let mut text = c.to_string();
+    // The target's own values, longest first so "dark brown" goes before "brown".
+    let mut values: Vec<(ValueKind, &'static str, &'static str)> = vec![
+        (ValueKind::Colour, a.colour.name(), a.colour.name()),
+        (
+            ValueKind::Material,
+            a.material.name(),
+            material_adjective(a.material),
+        ),
+        (ValueKind::Texture, a.texture.name(), a.texture.name()),
+        (ValueKind::Shape, a.shape.name(), a.shape.name()),
+        (ValueKind::Size, a.size.name(), a.size.name()),
+        (ValueKind::Room, a.room_type.name(), a.room_type.name()),
+    ];
+    values.sort_by_key(|(_, _, spoken)| std::cmp::Reverse(spoken.len()));
+    for (kind, name, spoken) in values {
+        if let Some(at) = find_word(&text, spoken) {
+            let word = f.say(kind, name, rng);
+            text.replace_range(at..at + spoken.len(), &word);
+        }
+    }
+    let text = reword_categories(&text, f.words, rng);
+    let mut words = text.split_whitespace();
     let first = words.next()?;
     let rest: Vec<&str> = words.collect();
     let first = match first {
         "A" | "An" | "The" => first.to_lowercase(),
         other => other.to_string(),
     };
-    let phrase = std::iter::once(first.as_str())
-        .chain(rest.iter().copied())
-        .collect::<Vec<_>>()
-        .join(" ");
-    let starts_with_article = ["a ", "an ", "the "].iter().any(|a| phrase.starts_with(a));
-    Some(if starts_with_article {
-        phrase
-    } else {
-        with_article(&phrase)
+    let rest = rest.join(" ");
+    Some(match first.as_str() {
+        "a" | "an" => match rest.split_whitespace().next() {
+            Some(next) => format!("{} {rest}", super::phrasing::article(next)),
+            None => rest,
+        },
+        "the" => format!("the {rest}"),
+        _ => with_article(&format!("{first} {rest}")),
     })
 }
 
 fn dont_know<R: Rng>(f: &Facts, rng: &mut R) -> String {
+    let cat = f.category(rng);
     match pick_index(rng, 4) {
         0 => "Sorry, I don't know that.".to_string(),
-        1 => format!("I don't know that about the {}, sorry.", f.category()),
+        1 => format!("I don't know that about the {cat}, sorry."),
         2 => "I'm not sure about that; I can tell you its colour, material, shape or room."
             .to_string(),
         _ => "I can't tell you that, I'm afraid.".to_string(),
@@ -768,6 +918,7 @@ fn dont_know<R: Rng>(f: &Facts, rng: &mut R) -> String {
 mod tests {
     use super::*;
     use crate::oracle::test_scenes::two_chairs;
+    use crate::oracle::words::Phrasing;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
@@ -780,35 +931,57 @@ mod tests {
             let mut rng = ChaCha8Rng::seed_from_u64(seed);
             let t = house.object(target).unwrap();
             let d = house.object(distractor).unwrap();
-            out.0
-                .push(answer_information(&house, t, question, &mut rng));
-            out.1
-                .push(answer_information(&house, d, question, &mut rng));
+            out.0.push(answer_information(
+                &house,
+                t,
+                question,
+                WordTables::of(Phrasing::Default),
+                &mut rng,
+            ));
+            out.1.push(answer_information(
+                &house,
+                d,
+                question,
+                WordTables::of(Phrasing::Default),
+                &mut rng,
+            ));
         }
         out
+    }
+
+    /// Whether `text` names the catalogue value `value` in any word of the default table
+    /// (or by its name), as whole words.
+    fn says(text: &str, value: &str) -> bool {
+        let lower = text.to_lowercase();
+        let mut words: Vec<&str> = WordTables::of(Phrasing::Default)
+            .all_words()
+            .into_iter()
+            .filter(|(_, name, _)| *name == value)
+            .map(|(_, _, w)| w)
+            .collect();
+        words.push(value);
+        words.iter().any(|w| find_word(&lower, w).is_some())
     }
 
     fn assert_mentions(question: &str, target_value: &str, distractor_value: &str) {
         let (for_target, for_distractor) = answers(question);
         for a in &for_target {
-            let l = a.to_lowercase();
             assert!(
-                l.contains(target_value),
+                says(a, target_value),
                 "{question:?} -> {a:?} lacks {target_value}"
             );
             assert!(
-                !l.contains(distractor_value),
+                !says(a, distractor_value),
                 "{question:?} -> {a:?} has {distractor_value}"
             );
         }
         for a in &for_distractor {
-            let l = a.to_lowercase();
             assert!(
-                l.contains(distractor_value),
+                says(a, distractor_value),
                 "{question:?} -> {a:?} lacks {distractor_value}"
             );
             assert!(
-                !l.contains(target_value),
+                !says(a, target_value),
                 "{question:?} -> {a:?} has {target_value}"
             );
         }
@@ -868,11 +1041,6 @@ mod tests {
                 "sofa",
                 "table",
             ),
-            (
-                &["Where is it?", "Where is the chair located?"],
-                "corner",
-                "north wall",
-            ),
         ];
         for (questions, t, d) in cases {
             for q in *questions {
@@ -884,17 +1052,20 @@ mod tests {
     #[test]
     fn nearby_objects_carry_their_own_colour() {
         let (for_target, _) = answers("What is near it?");
+        assert!(for_target.iter().all(|a| says(a, "sofa")), "{for_target:?}");
         assert!(
-            for_target.iter().all(|a| a.contains("green sofa")),
+            for_target.iter().any(|a| says(a, "green")),
             "{for_target:?}"
         );
+        assert!(!for_target.iter().any(|a| says(a, "red")), "{for_target:?}");
     }
 
     #[test]
     fn where_gives_room_and_placement() {
         let (for_target, _) = answers("Where is the chair?");
         for a in for_target {
-            assert!(a.contains("kitchen") && a.contains("corner"), "{a}");
+            assert!(says(&a, "kitchen"), "{a}");
+            assert!(a.contains("corner") || says(&a, "sofa"), "{a}");
         }
     }
 
@@ -917,7 +1088,7 @@ mod tests {
             let (for_target, _) = answers(q);
             for a in for_target {
                 assert!(a.starts_with(verdict), "{q:?} -> {a:?}");
-                assert!(a.to_lowercase().contains(truth), "{q:?} -> {a:?}");
+                assert!(says(&a, truth), "{q:?} -> {a:?}");
             }
         }
     }
@@ -932,15 +1103,11 @@ mod tests {
         ] {
             let (for_target, for_distractor) = answers(q);
             for a in &for_target {
-                assert!(a.contains("red") && a.contains("kitchen"), "{q:?} -> {a:?}");
-                assert!(a.contains("wood") || a.contains("round"), "{q:?} -> {a:?}");
-                assert!(!a.contains("blue"), "{a}");
+                assert!(says(a, "red") && says(a, "kitchen"), "{q:?} -> {a:?}");
+                assert!(!says(a, "blue"), "{a}");
             }
             for a in &for_distractor {
-                assert!(
-                    a.contains("blue") && a.contains("living room"),
-                    "{q:?} -> {a:?}"
-                );
+                assert!(says(a, "blue") && says(a, "living room"), "{q:?} -> {a:?}");
             }
             let distinct: std::collections::BTreeSet<&String> = for_target.iter().collect();
             assert!(distinct.len() >= 3, "too little variety: {distinct:?}");
@@ -962,7 +1129,7 @@ mod tests {
                     l.contains("don't know") || l.contains("not sure") || l.contains("can't tell"),
                     "{q:?} -> {a:?}"
                 );
-                assert!(!l.contains("red"), "{a}");
+                assert!(!says(&l, "red"), "{a}");
             }
         }
     }

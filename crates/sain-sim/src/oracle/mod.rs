@@ -49,6 +49,8 @@ mod route_plan;
 #[cfg(test)]
 mod test_scenes;
 mod text;
+mod word_share;
+mod words;
 
 use std::sync::Arc;
 
@@ -62,6 +64,10 @@ use crate::house::{House, Object, ObjectId};
 
 pub use classify::classify_question;
 pub use config::OracleConfig;
+pub use word_share::{
+    count_attribute_words, sample_information_answers, AttributeWordCount, SAMPLE_QUESTIONS,
+};
+pub use words::{Phrasing, ValueKind};
 
 /// Errors of the oracle.
 #[derive(Debug, thiserror::Error)]
@@ -148,9 +154,13 @@ impl Oracle {
         let kind = classify_question(question);
         let category = self.target.annotation.category.name();
         let text = match kind {
-            QuestionKind::Information => {
-                information::answer_information(&self.house, &self.target, question, &mut self.rng)
-            }
+            QuestionKind::Information => information::answer_information(
+                &self.house,
+                &self.target,
+                question,
+                words::WordTables::of(self.config.phrasing),
+                &mut self.rng,
+            ),
             QuestionKind::Route => {
                 let plan = route_plan::plan_route(
                     &self.house,
