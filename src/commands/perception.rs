@@ -1,5 +1,6 @@
-//! `sain perception stats`: measured precision, recall and attribute accuracy of the built-in
-//! perception by distance band, over frames along a tour of some episodes.
+//! `sain perception stats`: measured precision, recall, attribute accuracy, room accuracy and
+//! exact-copy share of the built-in perception by distance band, over frames along a tour of
+//! some episodes.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -8,7 +9,6 @@ use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 use serde::Serialize;
 
-use sain_models::BuiltinLanguage;
 use sain_perception_sim::stats::{band_label, measure_frame, BandCounts, PerceptionStats};
 use sain_perception_sim::{FrameTruth, SimPerception};
 use sain_sim::episode::read_episodes;
@@ -21,8 +21,9 @@ use crate::config::SainConfig;
 /// `sain perception ...`.
 #[derive(Debug, Subcommand)]
 pub enum PerceptionCommand {
-    /// Precision, recall and attribute accuracy of the built-in perception by distance band,
-    /// measured against the world's ground truth on frames along a tour of each episode
+    /// Precision, recall, attribute accuracy, room accuracy and the share of descriptions that
+    /// state every annotated visual attribute exactly, by distance band, measured against the
+    /// world's ground truth on frames along a tour of each episode
     /// (a 360-degree spin, then the shortest path towards the goal). Deterministic for a seed.
     Stats(StatsArgs),
 }
@@ -62,6 +63,8 @@ struct BandReport {
     precision: Option<f64>,
     recall: Option<f64>,
     attribute_accuracy: Option<f64>,
+    room_accuracy: Option<f64>,
+    exact_copy_share: Option<f64>,
 }
 
 /// The JSON report.
@@ -81,6 +84,8 @@ fn band_report(band: String, counts: BandCounts) -> BandReport {
         precision: counts.precision(),
         recall: counts.recall(),
         attribute_accuracy: counts.attribute_accuracy(),
+        room_accuracy: counts.room_accuracy(),
+        exact_copy_share: counts.exact_copy_share(),
         counts,
     }
 }
@@ -101,7 +106,6 @@ pub fn stats(args: &StatsArgs, config: &SainConfig) -> Result<()> {
     if let Some(seed) = args.seed {
         perception_config.seed = seed;
     }
-    let language = BuiltinLanguage::new();
     let mut total = PerceptionStats::default();
     let (mut frames, mut queries, mut used) = (0usize, 0usize, 0usize);
     for episode in episodes.iter().take(args.count) {
@@ -133,14 +137,8 @@ pub fn stats(args: &StatsArgs, config: &SainConfig) -> Result<()> {
             categories.sort_by_key(|c| c.name());
             categories.dedup();
             for category in categories {
-                measure_frame(
-                    &backend,
-                    &language,
-                    observation.frame_id,
-                    category,
-                    &mut total,
-                )
-                .with_context(|| format!("measuring episode {}", episode.episode_id))?;
+                measure_frame(&backend, observation.frame_id, category, &mut total)
+                    .with_context(|| format!("measuring episode {}", episode.episode_id))?;
                 queries += 1;
             }
             if step + 1 == args.frames_per_episode || world.is_done() {
@@ -152,7 +150,7 @@ pub fn stats(args: &StatsArgs, config: &SainConfig) -> Result<()> {
             observation = world.step(&action)?.observation;
         }
     }
-    let all = sum_bands(&total.bands);
+    let all = total.total();
     let report = StatsReport {
         episodes: used,
         frames,
@@ -179,20 +177,6 @@ pub fn stats(args: &StatsArgs, config: &SainConfig) -> Result<()> {
     Ok(())
 }
 
-/// The counts of every band added up.
-fn sum_bands(bands: &[BandCounts]) -> BandCounts {
-    let mut all = BandCounts::default();
-    for b in bands {
-        all.true_positives += b.true_positives;
-        all.false_positives += b.false_positives;
-        all.false_negatives += b.false_negatives;
-        all.attributes_compared += b.attributes_compared;
-        all.attributes_correct += b.attributes_correct;
-        all.attributes_missing += b.attributes_missing;
-    }
-    all
-}
-
 fn ratio(x: Option<f64>) -> String {
     x.map_or("-".into(), |v| format!("{v:.3}"))
 }
@@ -203,13 +187,23 @@ fn print_report(report: &StatsReport) {
         report.seed, report.episodes, report.frames, report.detector_queries
     );
     println!(
-        "{:<8} {:>6} {:>6} {:>6} {:>9} {:>7} {:>9} {:>9} {:>8}",
-        "band", "TP", "FP", "FN", "precision", "recall", "attrs", "attr acc", "missing"
+        "{:<8} {:>6} {:>6} {:>6} {:>9} {:>7} {:>7} {:>9} {:>8} {:>8} {:>10}",
+        "band",
+        "TP",
+        "FP",
+        "FN",
+        "precision",
+        "recall",
+        "attrs",
+        "attr acc",
+        "missing",
+        "room acc",
+        "exact copy"
     );
     for b in report.bands.iter().chain(std::iter::once(&report.total)) {
         let c = &b.counts;
         println!(
-            "{:<8} {:>6} {:>6} {:>6} {:>9} {:>7} {:>9} {:>9} {:>8}",
+            "{:<8} {:>6} {:>6} {:>6} {:>9} {:>7} {:>7} {:>9} {:>8} {:>8} {:>10}",
             b.band,
             c.true_positives,
             c.false_positives,
@@ -218,10 +212,12 @@ fn print_report(report: &StatsReport) {
             ratio(b.recall),
             c.attributes_compared,
             ratio(b.attribute_accuracy),
-            c.attributes_missing
+            c.attributes_missing,
+            ratio(b.room_accuracy),
+            ratio(b.exact_copy_share)
         );
     }
-    println!("(distance: median depth of the instance's visible pixels; attrs: attributes stated in descriptions of true detections, missing: left out or hedged)");
+    println!("(distance: median depth of the instance's visible pixels; attrs: visual attributes (colour, material, shape, size, texture) stated plainly in descriptions of true detections, missing: left out or hedged; room acc: stated rooms naming the object's room type; exact copy: share of descriptions stating all five visual attributes exactly as annotated)");
 }
 
 #[cfg(test)]
@@ -229,21 +225,18 @@ mod tests {
     use super::*;
 
     #[test]
-    fn bands_sum_field_by_field() {
-        let a = BandCounts {
-            true_positives: 3,
-            false_positives: 1,
-            false_negatives: 2,
-            attributes_compared: 5,
-            attributes_correct: 4,
-            attributes_missing: 1,
-        };
-        let s = sum_bands(&[a, a, BandCounts::default()]);
-        assert_eq!(s.true_positives, 6);
-        assert_eq!(s.false_negatives, 4);
-        assert_eq!(s.attributes_correct, 8);
-        assert_eq!(s.precision(), Some(0.75));
+    fn ratios_print_with_three_decimals() {
         assert_eq!(ratio(None), "-");
         assert_eq!(ratio(Some(0.5)), "0.500");
+        let c = BandCounts {
+            descriptions: 4,
+            exact_copies: 1,
+            rooms_compared: 2,
+            rooms_correct: 1,
+            ..BandCounts::default()
+        };
+        let r = band_report("all".into(), c);
+        assert_eq!(r.exact_copy_share, Some(0.25));
+        assert_eq!(r.room_accuracy, Some(0.5));
     }
 }

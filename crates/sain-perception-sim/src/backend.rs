@@ -9,11 +9,12 @@ use sain_sim::House;
 use sain_types::CameraConfig;
 
 use crate::config::{ConfigError, SimPerceptionConfig};
-use crate::describe::{describe_text, judge, perceive, NOTHING_MARKED};
-use crate::detect::{detect, phrase_category, segment};
+use crate::describe::{describe_text, judge, perceive, PerceivedObject, NOTHING_MARKED};
+use crate::detect::{detect, phrase_category};
 use crate::frame_truth::{analyse, AnalysedFrame, FrameTruth};
 use crate::scene::{image_text_score, label_room};
 use crate::seeding::{stream, text_key, Stream};
+use crate::segment::segment;
 use crate::verify::{marked_object, verify};
 
 /// The built-in perception backend of one episode's house.
@@ -29,7 +30,6 @@ pub struct SimPerception {
     camera: CameraConfig,
     config: SimPerceptionConfig,
     lexicon: Lexicon,
-    language: BuiltinLanguage,
     frames: Mutex<VecDeque<Arc<AnalysedFrame>>>,
 }
 
@@ -46,7 +46,6 @@ impl SimPerception {
             camera,
             config,
             lexicon: Lexicon::new(),
-            language: BuiltinLanguage::new(),
             frames: Mutex::new(VecDeque::new()),
         })
     }
@@ -129,38 +128,63 @@ impl SimPerception {
         Ok(())
     }
 
-    /// The description of a marked region and the category it names (none for background).
-    fn describe_region(
+    /// The object a region marks, with its view, if any.
+    fn marked<'a>(
+        &'a self,
+        f: &'a AnalysedFrame,
+        region: &MarkedRegion,
+    ) -> Option<(&'a sain_sim::Object, &'a crate::frame_truth::ObjectView)> {
+        let view = marked_object(f, &region.mask, self.config.vqa.min_mask_share)?;
+        let object = self.house.object(view.id)?;
+        Some((object, view))
+    }
+
+    /// What the model perceives about the object a region marks (`None` for background),
+    /// exactly as [`Vlm::describe_candidate`] states it for the same frame, region and queried
+    /// category; for measuring the description's content without parsing its text.
+    pub fn perceive_region(
+        &self,
+        frame_id: u64,
+        region: &MarkedRegion,
+        queried: &str,
+    ) -> Result<Option<PerceivedObject>, ModelError> {
+        let f = self.frame(frame_id)?;
+        Self::check_mask(&f, &region.mask)?;
+        Ok(self.perceive_in(&f, region, queried).map(|(p, _)| p))
+    }
+
+    fn perceive_in(
         &self,
         f: &AnalysedFrame,
         region: &MarkedRegion,
         queried: &str,
-        stream_tag: Stream,
-        allow_hedge: bool,
-    ) -> String {
-        let Some(view) = marked_object(f, &region.mask, self.config.vqa.min_mask_share) else {
-            return NOTHING_MARKED.to_string();
-        };
-        let Some(object) = self.house.object(view.id) else {
-            return NOTHING_MARKED.to_string();
-        };
+    ) -> Option<(PerceivedObject, rand_chacha::ChaCha8Rng)> {
+        let (object, view) = self.marked(f, region)?;
         let mut rng = stream(
             self.config.seed,
             f.truth.frame_id,
-            stream_tag,
+            Stream::Describe,
             u64::from(view.id.0),
             text_key(queried),
         );
         let perceived = perceive(
             &self.config,
-            &self.house,
+            f,
             object,
             view,
             phrase_category(&self.lexicon, queried),
-            allow_hedge,
+            true,
             &mut rng,
         );
-        describe_text(&perceived, &mut rng)
+        Some((perceived, rng))
+    }
+
+    /// The description of a marked region (the background text when it marks no object).
+    fn describe_region(&self, f: &AnalysedFrame, region: &MarkedRegion, queried: &str) -> String {
+        match self.perceive_in(f, region, queried) {
+            Some((perceived, mut rng)) => describe_text(&perceived, &mut rng),
+            None => NOTHING_MARKED.to_string(),
+        }
     }
 }
 
@@ -172,7 +196,7 @@ impl Perception for SimPerception {
     ) -> Result<ImageTextScore, ModelError> {
         let f = self.checked(frame)?;
         Ok(ImageTextScore {
-            score: image_text_score(&f, &self.house, &self.config, &self.lexicon, &request.text),
+            score: image_text_score(&f, &self.config, &self.lexicon, &request.text),
         })
     }
 
@@ -192,7 +216,7 @@ impl Perception for SimPerception {
     ) -> Result<Segmentation, ModelError> {
         let f = self.checked(frame)?;
         Ok(Segmentation {
-            mask: segment(&f, &request.box_px),
+            mask: segment(&f, &self.config, &request.box_px),
         })
     }
 }
@@ -211,7 +235,6 @@ impl Vlm for SimPerception {
         let f = self.checked(frame)?;
         Ok(label_room(
             &f,
-            &self.house,
             &self.config,
             &self.lexicon,
             &request.room_names,
@@ -243,13 +266,7 @@ impl Vlm for SimPerception {
         let f = self.checked(frame)?;
         Self::check_mask(&f, &request.region.mask)?;
         Ok(CandidateDescription {
-            text: self.describe_region(
-                &f,
-                &request.region,
-                &request.category,
-                Stream::Describe,
-                true,
-            ),
+            text: self.describe_region(&f, &request.region, &request.category),
         })
     }
 
@@ -260,13 +277,32 @@ impl Vlm for SimPerception {
     ) -> Result<CandidateJudgment, ModelError> {
         let f = self.checked(frame)?;
         Self::check_mask(&f, &request.region.mask)?;
-        let category = request.facts.category.clone().unwrap_or_default();
-        let text = self.describe_region(&f, &request.region, &category, Stream::Judge, false);
+        let target = request
+            .facts
+            .category
+            .as_deref()
+            .and_then(|c| phrase_category(&self.lexicon, c));
+        let Some((object, view)) = self.marked(&f, &request.region) else {
+            return Ok(CandidateJudgment {
+                verdict: JudgeVerdict::No,
+                reason: NOTHING_MARKED.to_string(),
+            });
+        };
+        let mut rng = stream(
+            self.config.seed,
+            f.truth.frame_id,
+            Stream::Judge,
+            u64::from(view.id.0),
+            text_key(&request.facts.to_line()),
+        );
         let (verdict, reason) = judge(
-            &self.config.description,
-            &self.language,
-            &text,
+            &self.config,
+            &f,
+            object,
+            view,
+            target,
             &request.facts,
+            &mut rng,
         );
         Ok(CandidateJudgment { verdict, reason })
     }
@@ -358,11 +394,12 @@ mod tests {
             .label_room(
                 frame,
                 &RoomLabelRequest {
-                    room_names: vec!["kitchen".into(), "lounge".into()],
+                    room_names: vec!["bathroom".into(), "dining room".into()],
                 },
             )
             .unwrap();
-        assert_eq!(rooms.best().map(|p| p.room.as_str()), Some("lounge"));
+        // A chair in view argues for a dining room, not a bathroom.
+        assert_eq!(rooms.best().map(|p| p.room.as_str()), Some("dining room"));
     }
 
     #[test]

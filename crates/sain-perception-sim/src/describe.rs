@@ -1,15 +1,17 @@
-//! Candidate descriptions with attribute mistakes, hedges and omissions that grow as the
-//! evidence falls, and the ablation's direct judgment built on them.
+//! Candidate descriptions from what the frame shows: visual attributes of the marked object
+//! with near-value mistakes, hedges and omissions that grow as the evidence falls; the room
+//! guessed from the objects in view; placement and neighbours read from the image. Also the
+//! ablation's direct judgment, an independent model with its own errors.
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-use sain_models::{BuiltinLanguage, JudgeVerdict, Language, SimilarityRequest, TargetFacts};
-use sain_sim::{Category, Colour, House, Material, Object, RoomType, Shape, SizeClass, Texture};
+use sain_models::{Attribute, JudgeVerdict, TargetFacts};
+use sain_sim::{Category, Colour, Material, Object, RoomType, Shape, SizeClass, Texture};
 
-use crate::config::{DescriptionConfig, SimPerceptionConfig};
-use crate::frame_truth::ObjectView;
-use crate::seeding::chance;
-
+use crate::config::{DescriptionConfig, JudgeConfig, SimPerceptionConfig};
+use crate::frame_truth::{AnalysedFrame, ObjectView};
+use crate::room_cues::{centre_depth_m, cues_around, draw_room, room_posterior};
+use crate::seeding::{chance, stream, Stream};
 /// How one attribute came out of the noisy perception.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Perceived<T> {
@@ -54,9 +56,10 @@ pub struct PerceivedObject {
     pub nearby: Vec<Category>,
 }
 
-/// A colour a model plausibly reports instead of `c`.
-fn colour_confusion(c: Colour) -> &'static [Colour] {
+/// A colour a model plausibly reports instead of `c` (lighting, white balance, shade names).
+pub fn colour_confusion(c: Colour) -> &'static [Colour] {
     use Colour::*;
+    #[allow(unreachable_patterns)]
     match c {
         White => &[Beige, Grey, Silver],
         Black => &[Navy, DarkBrown, Grey],
@@ -73,11 +76,70 @@ fn colour_confusion(c: Colour) -> &'static [Colour] {
         Pink => &[Red, Purple, Beige],
         Purple => &[Blue, Pink, Navy],
         Silver => &[Grey, White],
+        _ => &[],
     }
 }
 
-/// Draws one attribute: wrong with `p_error` (from `confusions`, or any other value), else
-/// hedged with `p_hedge`, else right.
+/// A material a model plausibly reports instead of `m` (look-alike surfaces).
+pub fn material_confusion(m: Material) -> &'static [Material] {
+    use Material::*;
+    #[allow(unreachable_patterns)]
+    match m {
+        Wood => &[Plastic, Wicker],
+        Metal => &[Plastic, Glass],
+        Plastic => &[Metal, Ceramic, Wood],
+        Fabric => &[Leather, Wicker],
+        Leather => &[Fabric, Plastic],
+        Glass => &[Plastic, Metal],
+        Ceramic => &[Plastic, Marble],
+        Marble => &[Ceramic, Glass],
+        Wicker => &[Wood, Fabric],
+        _ => &[],
+    }
+}
+
+/// A shape a model plausibly reports instead of `s` (depends on the viewpoint).
+pub fn shape_confusion(s: Shape) -> &'static [Shape] {
+    use Shape::*;
+    #[allow(unreachable_patterns)]
+    match s {
+        Rectangular => &[Square, Low, Tall],
+        Square => &[Rectangular, Round],
+        Round => &[Square],
+        Tall => &[Rectangular],
+        Low => &[Rectangular],
+        _ => &[],
+    }
+}
+
+/// A size class a model plausibly reports instead of `s` (the neighbouring classes).
+pub fn size_confusion(s: SizeClass) -> &'static [SizeClass] {
+    use SizeClass::*;
+    #[allow(unreachable_patterns)]
+    match s {
+        Small => &[Medium],
+        Medium => &[Small, Large],
+        Large => &[Medium],
+        _ => &[],
+    }
+}
+
+/// A texture a model plausibly reports instead of `t`.
+pub fn texture_confusion(t: Texture) -> &'static [Texture] {
+    use Texture::*;
+    #[allow(unreachable_patterns)]
+    match t {
+        Smooth => &[WoodGrain, Dotted],
+        Striped => &[Checkered, Smooth],
+        Checkered => &[Striped, Dotted],
+        WoodGrain => &[Smooth, Striped],
+        Dotted => &[Checkered, Smooth],
+        _ => &[],
+    }
+}
+
+/// Draws one attribute: left out with `p_omit`, wrong with `p_error` (from `confusions`, or
+/// any other value), else right; a stated value is hedged with `p_hedge`.
 fn draw<T: Copy + PartialEq>(
     rng: &mut ChaCha8Rng,
     truth: T,
@@ -96,13 +158,9 @@ fn draw<T: Copy + PartialEq>(
         } else {
             confusions.to_vec()
         };
-        if pool.is_empty() {
-            truth
-        } else {
-            pool.get(rng.random_range(0..pool.len()))
-                .copied()
-                .unwrap_or(truth)
-        }
+        pool.get(rng.random_range(0..pool.len().max(1)))
+            .copied()
+            .unwrap_or(truth)
     } else {
         truth
     };
@@ -113,12 +171,89 @@ fn draw<T: Copy + PartialEq>(
     }
 }
 
-/// Perceives an object: category (a look-alike of `queried` may be named instead), attributes
-/// with evidence-dependent mistakes. With `allow_hedge = false` hedges become plain statements
-/// (a model forced to commit, as in the direct judgment).
+/// Image-space gap between two boxes, pixels (0 when they overlap).
+fn box_gap_px(a: &sain_models::PixelBox, b: &sain_models::PixelBox) -> f32 {
+    let du = (a.u_min_px - b.u_max_px)
+        .max(b.u_min_px - a.u_max_px)
+        .max(0.0);
+    let dv = (a.v_min_px - b.v_max_px)
+        .max(b.v_min_px - a.v_max_px)
+        .max(0.0);
+    du.hypot(dv)
+}
+
+/// The visible objects near a candidate in the frame: boxes within `nearby_gap_frac` of the
+/// image width and depths within `nearby_depth_m`, nearest first.
+pub fn visible_neighbours<'a>(
+    frame: &'a AnalysedFrame,
+    view: &ObjectView,
+    config: &DescriptionConfig,
+) -> Vec<&'a ObjectView> {
+    let max_gap = config.nearby_gap_frac as f32 * frame.truth.instance_ids.width_px() as f32;
+    let mut near: Vec<(f32, &ObjectView)> = frame
+        .views
+        .iter()
+        .filter(|v| v.id != view.id && v.category != view.category)
+        .filter(|v| (v.distance_m - view.distance_m).abs() <= config.nearby_depth_m)
+        .map(|v| (box_gap_px(&v.box_px, &view.box_px), v))
+        .filter(|(gap, _)| *gap <= max_gap)
+        .collect();
+    near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.id.cmp(&b.1.id)));
+    near.into_iter().map(|(_, v)| v).collect()
+}
+
+/// Where the candidate is, as the image shows it: "on the wall" for a mounted object, "against
+/// the wall" when the background just above it is a surface within `wall_behind_m` behind it,
+/// "in the middle of the room" when the background behind it is far; `None` when the image does
+/// not tell (nothing visible above it).
+pub fn seen_placement(
+    frame: &AnalysedFrame,
+    object: &Object,
+    view: &ObjectView,
+    config: &DescriptionConfig,
+) -> Option<&'static str> {
+    if object.bbox_min_m.z > 0.3 {
+        return Some("on the wall");
+    }
+    let ids = &frame.truth.instance_ids;
+    let depth = &frame.truth.depth_m;
+    let b = view.box_px.clipped(ids.width_px(), ids.height_px());
+    let band = ((b.height_px() * 0.3).max(2.0)) as u32;
+    let v1 = b.v_min_px.max(0.0) as u32;
+    let v0 = v1.saturating_sub(band);
+    let (u0, u1) = (b.u_min_px.max(0.0) as u32, b.u_max_px.max(0.0) as u32);
+    let mut behind: Vec<f32> = Vec::new();
+    for v in v0..v1 {
+        for u in u0..u1 {
+            if ids.get(u, v) == Some(0) {
+                if let Some(d) = depth.get_m(u, v).filter(|d| d.is_finite()) {
+                    behind.push(d);
+                }
+            }
+        }
+    }
+    if behind.len() < 4 {
+        return None;
+    }
+    let mid = behind.len() / 2;
+    let (_, m, _) = behind.select_nth_unstable_by(mid, f32::total_cmp);
+    let gap_m = f64::from(*m) - view.distance_m;
+    if gap_m <= config.wall_behind_m {
+        Some("against the wall")
+    } else if gap_m >= 1.5 {
+        Some("in the middle of the room")
+    } else {
+        None
+    }
+}
+
+/// Perceives an object in a frame: category (a look-alike of `queried` may be named instead),
+/// visual attributes from its annotation with evidence-dependent near-value mistakes, the room
+/// guessed from the objects in view, placement and neighbours from the frame. With
+/// `allow_hedge = false` hedges become plain statements (a model forced to commit).
 pub fn perceive(
     config: &SimPerceptionConfig,
-    house: &House,
+    frame: &AnalysedFrame,
     object: &Object,
     view: &ObjectView,
     queried: Option<Category>,
@@ -126,10 +261,11 @@ pub fn perceive(
     rng: &mut ChaCha8Rng,
 ) -> PerceivedObject {
     let d: &DescriptionConfig = &config.description;
-    let miss = 1.0 - view.evidence;
-    let p_error = d.error_near + (d.error_far - d.error_near) * miss;
+    let miss = (1.0 - view.evidence).clamp(0.0, 1.0);
+    let p_error = |near: f64| near + (d.error_far - near).max(0.0) * miss;
     let p_hedge = if allow_hedge { d.hedge_max * miss } else { 0.0 };
-    let p_omit = d.omit_max * miss;
+    let omit_minor = (d.omit_minor_near + d.omit_max * miss).min(1.0);
+    let omit_major = (d.omit_major_near + 0.5 * d.omit_max * miss).min(1.0);
     let a = &object.annotation;
     let category = match queried {
         Some(q) if q != a.category => {
@@ -142,26 +278,12 @@ pub fn perceive(
         }
         _ => a.category,
     };
-    let room_type = house.room(object.room).map_or(a.room_type, |r| r.room_type);
-    let room = if chance(rng, d.room_error_max * miss) {
-        let others: Vec<RoomType> = RoomType::ALL
-            .iter()
-            .copied()
-            .filter(|r| *r != room_type)
-            .collect();
-        others
-            .get(rng.random_range(0..others.len().max(1)))
-            .copied()
-            .unwrap_or(room_type)
-    } else {
-        room_type
-    };
     let colour = draw(
         rng,
         a.colour,
         Colour::ALL,
         colour_confusion(a.colour),
-        p_error,
+        p_error(d.colour_error_near),
         p_hedge,
         0.0,
     );
@@ -169,34 +291,94 @@ pub fn perceive(
         rng,
         a.material,
         Material::ALL,
-        &[],
-        p_error,
+        material_confusion(a.material),
+        p_error(d.material_error_near),
         p_hedge,
-        p_omit * 0.5,
+        omit_major,
     );
     let shape = draw(
         rng,
         a.shape,
         Shape::ALL,
-        &[],
-        p_error,
+        shape_confusion(a.shape),
+        p_error(d.shape_error_near),
         p_hedge,
-        p_omit * 0.5,
+        omit_major,
     );
-    let size = draw(rng, a.size, SizeClass::ALL, &[], p_error, p_hedge, p_omit);
-    let texture = draw(rng, a.texture, Texture::ALL, &[], p_error, p_hedge, p_omit);
-    let placement = if chance(rng, p_omit) {
-        Perceived::Omitted
+    let size = draw(
+        rng,
+        a.size,
+        SizeClass::ALL,
+        size_confusion(a.size),
+        p_error(d.size_error_near),
+        p_hedge,
+        omit_minor,
+    );
+    let texture = draw(
+        rng,
+        a.texture,
+        Texture::ALL,
+        texture_confusion(a.texture),
+        p_error(d.texture_error_near),
+        p_hedge,
+        omit_minor,
+    );
+    // The room: the model's own guess from this object and what is around it in the frame.
+    let mut room_rng = stream(
+        config.seed,
+        frame.truth.frame_id,
+        Stream::DescribeRoom,
+        u64::from(view.id.0),
+        u64::from(allow_hedge),
+    );
+    let posterior = room_posterior(
+        &cues_around(frame, view, d.nearby_depth_m),
+        centre_depth_m(frame),
+        &config.scene,
+        &mut room_rng,
+    );
+    let room_type = draw_room(&posterior, config.scene.describe_sharpness, &mut room_rng);
+    let room = if chance(rng, p_hedge) {
+        Perceived::Hedged(room_type)
     } else {
-        Perceived::Stated(a.placement.clone())
+        Perceived::Stated(room_type)
     };
-    let nearby = a
-        .nearby
-        .iter()
-        .copied()
-        .take(d.max_nearby)
-        .filter(|_| !chance(rng, p_omit))
-        .collect();
+    let placement = match seen_placement(frame, object, view, d) {
+        Some(p) if !chance(rng, (d.omit_placement + d.omit_max * miss).min(1.0)) => {
+            Perceived::Stated(p.to_string())
+        }
+        _ => Perceived::Omitted,
+    };
+    let mut nearby = Vec::new();
+    for n in visible_neighbours(frame, view, d) {
+        if nearby.len() >= d.max_nearby {
+            break;
+        }
+        if chance(rng, omit_minor) {
+            continue;
+        }
+        let named = if chance(rng, d.nearby_confusion * (1.0 - n.evidence * 0.5)) {
+            config
+                .detection
+                .look_alikes
+                .iter()
+                .find_map(|l| {
+                    if l.a == n.category {
+                        Some(l.b)
+                    } else if l.b == n.category {
+                        Some(l.a)
+                    } else {
+                        None
+                    }
+                })
+                .unwrap_or(n.category)
+        } else {
+            n.category
+        };
+        if !nearby.contains(&named) {
+            nearby.push(named);
+        }
+    }
     PerceivedObject {
         category,
         colour,
@@ -204,11 +386,7 @@ pub fn perceive(
         shape,
         size,
         texture,
-        room: if allow_hedge && chance(rng, p_hedge) {
-            Perceived::Hedged(room)
-        } else {
-            Perceived::Stated(room)
-        },
+        room,
         placement,
         nearby,
     }
@@ -285,7 +463,7 @@ pub fn describe_text(p: &PerceivedObject, rng: &mut ChaCha8Rng) -> String {
     }
     out.extend(sentences);
     if let Perceived::Stated(pl) = &p.placement {
-        out.push(format!("It stands {pl}"));
+        out.push(format!("It is {pl}"));
     }
     match p.room {
         Perceived::Stated(r) => out.push(format!("It is in the {}", r.name())),
@@ -312,30 +490,112 @@ pub fn describe_text(p: &PerceivedObject, rng: &mut ChaCha8Rng) -> String {
 pub const NOTHING_MARKED: &str =
     "The marked region shows part of a wall or the floor; no object is clearly visible.";
 
-/// The direct judgment: a committed description scored against the facts with the built-in
-/// similarity, then yes / uncertain / no by the configured thresholds.
+/// What the direct judge made of one target fact.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum FactCheck {
+    /// Not looked at (ignored, not perceived, or a value the judge does not know).
+    Skipped,
+    /// Agrees with what it saw.
+    Match,
+    /// Contradicts what it saw.
+    Mismatch,
+}
+
+fn check_value<T: Copy + PartialEq>(
+    perceived: &Perceived<T>,
+    parse: impl Fn(&str) -> Option<T>,
+    lenient: impl Fn(T, T) -> bool,
+    value: &str,
+    negated: bool,
+) -> FactCheck {
+    let (Perceived::Stated(seen) | Perceived::Hedged(seen)) = perceived else {
+        return FactCheck::Skipped;
+    };
+    let Some(wanted) = parse(value) else {
+        return FactCheck::Skipped;
+    };
+    let same = *seen == wanted || lenient(*seen, wanted);
+    match (same, negated) {
+        (true, false) | (false, true) => FactCheck::Match,
+        _ => FactCheck::Mismatch,
+    }
+}
+
+/// The direct judgment of the `no-similarity-verifier` ablation: an independent model that
+/// looks once, from a coarser view, at the marked object and answers whether it is the target
+/// (see [`JudgeConfig`]). It does not use the similarity scorer: it checks the target facts it
+/// attends to against what it saw, counts near colours as matches, and leans to "yes".
 pub fn judge(
-    config: &DescriptionConfig,
-    language: &BuiltinLanguage,
-    description: &str,
+    config: &SimPerceptionConfig,
+    frame: &AnalysedFrame,
+    object: &Object,
+    view: &ObjectView,
+    target: Option<Category>,
     facts: &TargetFacts,
+    rng: &mut ChaCha8Rng,
 ) -> (JudgeVerdict, String) {
-    let score = language
-        .similarity(&SimilarityRequest {
-            evidence: description.to_string(),
-            facts: facts.clone(),
-        })
-        .map_or(0.5, |s| s.score);
-    let verdict = if score >= config.judge_yes_min {
-        JudgeVerdict::Yes
-    } else if score < config.judge_no_below {
-        JudgeVerdict::No
-    } else {
-        JudgeVerdict::Uncertain
+    let j: &JudgeConfig = &config.judge;
+    let mut coarse = view.clone();
+    coarse.evidence = (view.evidence * j.view_evidence_scale).clamp(0.0, 1.0);
+    let seen = perceive(config, frame, object, &coarse, target, false, rng);
+    let description = describe_text(&seen, rng);
+    if let Some(t) = target.filter(|t| *t != seen.category) {
+        let look_alike = config.look_alike_rate(seen.category, t) > 0.0;
+        if !(look_alike && chance(rng, j.look_alike_yes)) {
+            return (
+                JudgeVerdict::No,
+                format!("I see: {description} It is not a {}.", t.name()),
+            );
+        }
+    }
+    let (mut matches, mut mismatches) = (0usize, 0usize);
+    for fact in &facts.facts {
+        if chance(rng, j.ignore_attribute) {
+            continue;
+        }
+        let v = fact.value.as_str();
+        let n = fact.negated;
+        let check = match fact.attribute {
+            Attribute::Colour => check_value(
+                &seen.colour,
+                Colour::from_name,
+                |a, b| colour_confusion(b).contains(&a),
+                v,
+                n,
+            ),
+            Attribute::Material => {
+                check_value(&seen.material, Material::from_name, |_, _| false, v, n)
+            }
+            Attribute::Shape => check_value(&seen.shape, Shape::from_name, |_, _| false, v, n),
+            Attribute::Size => check_value(&seen.size, SizeClass::from_name, |_, _| false, v, n),
+            Attribute::Texture => {
+                check_value(&seen.texture, Texture::from_name, |_, _| false, v, n)
+            }
+            Attribute::Room => check_value(&seen.room, RoomType::from_name, |_, _| false, v, n),
+            // Neighbours and placement: the judge glances at them only when it saw them.
+            Attribute::Nearby => match Category::from_name(v) {
+                Some(c) if seen.nearby.contains(&c) != n => FactCheck::Match,
+                _ => FactCheck::Skipped,
+            },
+            _ => FactCheck::Skipped,
+        };
+        match check {
+            FactCheck::Match => matches += 1,
+            FactCheck::Mismatch => mismatches += 1,
+            FactCheck::Skipped => {}
+        }
+    }
+    let verdict = match mismatches {
+        0 if coarse.evidence < j.uncertain_below_evidence && chance(rng, j.uncertain_rate) => {
+            JudgeVerdict::Uncertain
+        }
+        0 => JudgeVerdict::Yes,
+        1 if chance(rng, j.one_mismatch_yes) => JudgeVerdict::Yes,
+        _ => JudgeVerdict::No,
     };
     (
         verdict,
-        format!("I see: {description} Match with the target: {score:.2}."),
+        format!("I see: {description} Details matching the target: {matches}, not matching: {mismatches}."),
     )
 }
 
@@ -345,7 +605,7 @@ mod tests {
     use crate::frame_truth::analyse;
     use crate::frame_truth::tests::{scene, small_camera, truth_at};
     use crate::seeding::{stream, Stream};
-    use sain_models::{AnswerToFactsRequest, Attribute};
+    use sain_models::{AnswerToFactsRequest, BuiltinLanguage, Language};
     use sain_sim::ObjectId;
 
     fn description(
@@ -368,7 +628,7 @@ mod tests {
         let mut rng = stream(seed, 1, Stream::Describe, 1, 0);
         let p = perceive(
             config,
-            &house,
+            &f,
             object,
             &view,
             Some(Category::Chair),
@@ -397,11 +657,6 @@ mod tests {
         assert_eq!(
             facts.values(Attribute::Material).collect::<Vec<_>>(),
             vec!["wood"],
-            "{text}"
-        );
-        assert_eq!(
-            facts.values(Attribute::Room).collect::<Vec<_>>(),
-            vec!["living room"],
             "{text}"
         );
         assert_eq!(

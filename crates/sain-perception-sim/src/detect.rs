@@ -1,9 +1,9 @@
-//! Detection and segmentation from instance ids, with misses, look-alike confusions, false
-//! positives and jitter.
+//! Detection from instance ids, with misses (distance, size, occlusion, viewing angle),
+//! duplicates, look-alike confusions, background false positives and jitter.
 
 use rand::Rng;
 use sain_models::builtin::lexicon::{Lexicon, TermKind};
-use sain_models::{BinaryMask, Detection, DetectionRequest, Detections, PixelBox};
+use sain_models::{Detection, DetectionRequest, Detections, PixelBox};
 use sain_sim::Category;
 
 use crate::config::SimPerceptionConfig;
@@ -43,8 +43,13 @@ pub fn detect(
                 key,
             );
             let e = view.evidence;
-            let (p, gain) = if view.category == query {
-                (d.recall_max * e, d.score_gain)
+            let is_query = view.category == query;
+            let (p, gain) = if is_query {
+                let off_axis = off_axis(&view.box_px, width);
+                (
+                    d.recall_max * e * (1.0 - d.off_axis_recall_loss * off_axis * off_axis),
+                    d.score_gain,
+                )
             } else {
                 let r = config.look_alike_rate(view.category, query);
                 let rate = if r > 0.0 {
@@ -65,6 +70,13 @@ pub fn detect(
                 score: score as f32,
                 phrase: phrase.clone(),
             });
+            if is_query && chance(&mut rng, d.duplicate_rate) {
+                detections.push(Detection {
+                    box_px: part_of(&box_px, &mut rng),
+                    score: (score - d.duplicate_score_drop).clamp(0.0, 1.0) as f32,
+                    phrase: phrase.clone(),
+                });
+            }
         }
         let mut rng = stream(
             config.seed,
@@ -114,25 +126,23 @@ fn jitter(b: &PixelBox, frac: f64, rng: &mut impl Rng) -> PixelBox {
     )
 }
 
-/// Box-prompted segmentation: the pixels of the object covering most of the box (at least
-/// 10 % of it); if none does, the box itself (a segmenter's failure mode).
-pub fn segment(frame: &AnalysedFrame, box_px: &PixelBox) -> BinaryMask {
-    let ids = &frame.truth.instance_ids;
-    let (w, h) = (ids.width_px(), ids.height_px());
-    let b = box_px.clipped(w, h);
-    let inside = |u: u32, v: u32| {
-        let (cu, cv) = (u as f32 + 0.5, v as f32 + 0.5);
-        cu >= b.u_min_px && cu < b.u_max_px && cv >= b.v_min_px && cv < b.v_max_px
-    };
-    let counts = frame.ids_where_within(&b, inside);
-    let area: usize = counts.iter().map(|c| c.1).sum();
-    let chosen = counts
-        .iter()
-        .find(|(id, n)| *id != 0 && *n as f64 >= 0.1 * area as f64)
-        .map(|c| c.0);
-    match chosen {
-        Some(id) => BinaryMask::from_fn(w, h, |u, v| inside(u, v) && ids.get(u, v) == Some(id)),
-        None => BinaryMask::from_box(w, h, &b),
+/// How far a box's centre lies from the image centre towards the left or right border, in
+/// `[0, 1]` (0 centred, 1 at the border): a proxy for an oblique or truncated view.
+fn off_axis(b: &PixelBox, width_px: u32) -> f64 {
+    let half = f64::from(width_px).max(1.0) / 2.0;
+    let centre = f64::from(b.u_min_px + b.u_max_px) / 2.0;
+    ((centre - half).abs() / half).clamp(0.0, 1.0)
+}
+
+/// A box on 50-75 % of `b` along one side (a duplicate on part of the object).
+fn part_of(b: &PixelBox, rng: &mut impl Rng) -> PixelBox {
+    let share = rng.random_range(0.5..0.75_f32);
+    let (w, h) = (b.width_px() * share, b.height_px() * share);
+    match rng.random_range(0..4u32) {
+        0 => PixelBox::new(b.u_min_px, b.v_min_px, b.u_min_px + w, b.v_max_px),
+        1 => PixelBox::new(b.u_max_px - w, b.v_min_px, b.u_max_px, b.v_max_px),
+        2 => PixelBox::new(b.u_min_px, b.v_min_px, b.u_max_px, b.v_min_px + h),
+        _ => PixelBox::new(b.u_min_px, b.v_max_px - h, b.u_max_px, b.v_max_px),
     }
 }
 
@@ -222,7 +232,8 @@ mod tests {
                 stool_as_chair += 1;
             }
         }
-        assert!(near_hits > n * 8 / 10, "near recall {near_hits}/{n}");
+        // The stool is seen obliquely (near the image border), so recall is below the maximum.
+        assert!(near_hits > n * 6 / 10, "near recall {near_hits}/{n}");
         assert!(far_hits < near_hits / 2, "far recall {far_hits}/{n}");
         assert!(
             stool_as_chair > 0 && stool_as_chair < near_hits / 2,
@@ -237,21 +248,5 @@ mod tests {
             detect_at(3.0, 5, "chair", &cfg),
             detect_at(3.0, 5, "chair", &cfg)
         );
-    }
-
-    #[test]
-    fn segmentation_returns_the_object_pixels() {
-        let house = scene();
-        let f = analyse(
-            truth_at(&house, 0.5, 0.0, 1),
-            &house,
-            &small_camera(),
-            &SimPerceptionConfig::default().visibility,
-        );
-        let view = f.view(ObjectId(1)).unwrap();
-        let mask = segment(&f, &view.box_px);
-        assert_eq!(mask.area_px(), view.visible_px);
-        let empty = segment(&f, &PixelBox::new(0.0, 0.0, 5.0, 5.0));
-        assert_eq!(empty.area_px(), 25);
     }
 }

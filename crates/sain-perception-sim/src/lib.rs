@@ -1,11 +1,15 @@
 //! The built-in perception backend: [`sain_models::Perception`] and [`sain_models::Vlm`]
-//! for the built-in world, from the world's instance ids and annotations, behaving like an
-//! imperfect detector, segmenter and VLM.
+//! for the built-in world, behaving like an imperfect detector, segmenter and VLM. It uses the
+//! world's per-pixel instance ids (as a simulator's semantic sensor) and, for objects visible in
+//! a frame, their annotated visual attributes; every statement is limited to what the frame
+//! shows.
 //!
 //! - [`config`]: every noise parameter, documented ([`SimPerceptionConfig`]).
 //! - [`frame_truth`]: a frame's ground truth and per-object visibility ([`FrameTruth`]).
 //! - [`evidence`]: visibility to evidence strength, the driver of every noise term.
-//! - [`detect`], [`verify`], [`describe`], [`scene`]: the operations.
+//! - [`detect`], [`segment`], [`verify`], [`describe`], [`scene`]: the operations.
+//! - [`room_cues`]: the backend's own commonsense of rooms, and room recognition from the
+//!   objects in view (the house's room layout is never read).
 //! - [`backend`]: [`SimPerception`], which implements the traits.
 //! - [`stats`]: measured precision, recall and attribute accuracy by distance band.
 //! - [`seeding`]: order-independent random streams.
@@ -16,8 +20,10 @@ pub mod describe;
 pub mod detect;
 pub mod evidence;
 pub mod frame_truth;
+pub mod room_cues;
 pub mod scene;
 pub mod seeding;
+pub mod segment;
 pub mod stats;
 pub mod verify;
 

@@ -1,118 +1,56 @@
-//! Room labelling of a view and the image-text score, from the room seen and the objects in it.
+//! Room labelling of a view and the image-text score, from the objects the frame shows and
+//! the backend's own commonsense ([`crate::room_cues`]); the house's room layout is never read.
 
-use glam::DVec2;
 use sain_models::builtin::lexicon::{tokenize, Lexicon, TermKind};
-use sain_models::builtin::priors::room_prior;
 use sain_models::{RoomLabelling, RoomProbability};
-use sain_sim::{Category, House, RoomType};
+use sain_sim::{Category, RoomType};
 
 use crate::config::SimPerceptionConfig;
 use crate::frame_truth::AnalysedFrame;
+use crate::room_cues::{centre_depth_m, expected_typicality, frame_cues, room_posterior};
 use crate::seeding::{gaussian, stream, text_key, Stream};
 
-/// Farthest point along the view's centre used to decide which room is seen, metres.
-pub const MAX_LOOK_M: f64 = 3.0;
-
-/// The room type the view mostly shows: the room at half the median depth of the centre
-/// column (at most [`MAX_LOOK_M`] ahead), else the room the camera is in.
-pub fn seen_room(frame: &AnalysedFrame, house: &House) -> Option<RoomType> {
-    let depth = &frame.truth.depth_m;
-    let u = depth.width_px() / 2;
-    let mut column: Vec<f32> = (0..depth.height_px())
-        .filter_map(|v| depth.get_m(u, v))
-        .collect();
-    let look_m = if column.is_empty() {
-        0.0
-    } else {
-        let mid = column.len() / 2;
-        let (_, m, _) = column.select_nth_unstable_by(mid, f32::total_cmp);
-        (f64::from(*m) * 0.5).min(MAX_LOOK_M)
-    };
-    let pose = frame.truth.pose_in_world;
-    let ahead: DVec2 = pose.position_m + pose.heading() * look_m;
-    house
-        .room_at(ahead)
-        .or_else(|| house.room_at(pose.position_m))
-        .map(|r| r.room_type)
+/// The room posterior of a whole view (over [`RoomType::ALL`]), seeded by frame and `key`.
+pub fn view_posterior(frame: &AnalysedFrame, config: &SimPerceptionConfig, key: u64) -> Vec<f64> {
+    let mut rng = stream(config.seed, frame.truth.frame_id, Stream::Room, key, 0);
+    room_posterior(
+        &frame_cues(frame),
+        centre_depth_m(frame),
+        &config.scene,
+        &mut rng,
+    )
 }
 
-/// The room most often confused with `room`.
-pub fn confusable(room: RoomType) -> Option<RoomType> {
-    use RoomType::*;
-    Some(match room {
-        LivingRoom => DiningRoom,
-        DiningRoom => LivingRoom,
-        Kitchen => DiningRoom,
-        Laundry => Storage,
-        Storage => Laundry,
-        Bedroom => Office,
-        Office => Bedroom,
-        Bathroom => Laundry,
-        Hallway => return None,
-    })
-}
-
-/// Probabilities over the requested room names (see [`crate::config::SceneConfig`]).
+/// Probabilities over the requested room names (see [`crate::config::SceneConfig`]); names
+/// the lexicon does not map to a room type share a small constant mass.
 pub fn label_room(
     frame: &AnalysedFrame,
-    house: &House,
     config: &SimPerceptionConfig,
     lexicon: &Lexicon,
     room_names: &[String],
 ) -> RoomLabelling {
-    let s = &config.scene;
-    let seen = seen_room(frame, house);
-    let informative = (frame.object_px_fraction / s.informative_fraction).min(1.0);
-    let c = s.min_confidence + (s.max_confidence - s.min_confidence) * informative;
-    let types: Vec<Option<RoomType>> = room_names
-        .iter()
-        .map(|n| RoomType::from_name(&lexicon.room_or_self(n)))
-        .collect();
-    let has_seen = seen.is_some_and(|r| types.contains(&Some(r)));
-    let partner = seen
-        .and_then(confusable)
-        .filter(|p| types.contains(&Some(*p)));
-    let is_seen = |t: &Option<RoomType>| has_seen && t.is_some() && *t == seen;
-    let is_partner = |t: &Option<RoomType>| t.is_some() && *t == partner;
-    let others = types
-        .iter()
-        .filter(|t| !is_seen(t) && !is_partner(t))
-        .count()
-        .max(1) as f64;
-    let rest = if has_seen { 1.0 - c } else { 1.0 };
-    let partner_mass = if partner.is_some() {
-        rest * s.confusion_share
-    } else {
-        0.0
-    };
-    let other_mass = (rest - partner_mass) / others;
     let key = room_names
         .iter()
         .fold(0u64, |h, n| h.rotate_left(5) ^ text_key(n));
-    let mut rng = stream(config.seed, frame.truth.frame_id, Stream::Room, key, 0);
-    let logits: Vec<f64> = types
+    let posterior = view_posterior(frame, config, key);
+    let mass: Vec<f64> = room_names
         .iter()
-        .map(|t| {
-            let p = if is_seen(t) {
-                c
-            } else if is_partner(t) {
-                partner_mass
-            } else {
-                other_mass
-            };
-            p.max(1e-6).ln() + s.logit_noise_sd * gaussian(&mut rng)
+        .map(|n| {
+            RoomType::from_name(&lexicon.room_or_self(n))
+                .and_then(|t| RoomType::ALL.iter().position(|r| *r == t))
+                .and_then(|i| posterior.get(i).copied())
+                .unwrap_or(0.01)
+                .max(1e-6)
         })
         .collect();
-    let max = logits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let exp: Vec<f64> = logits.iter().map(|z| (z - max).exp()).collect();
-    let sum: f64 = exp.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+    let sum: f64 = mass.iter().sum::<f64>().max(f64::MIN_POSITIVE);
     RoomLabelling {
         probabilities: room_names
             .iter()
-            .zip(exp)
-            .map(|(room, e)| RoomProbability {
+            .zip(mass)
+            .map(|(room, m)| RoomProbability {
                 room: room.clone(),
-                probability: (e / sum) as f32,
+                probability: (m / sum) as f32,
             })
             .collect(),
     }
@@ -122,7 +60,6 @@ pub fn label_room(
 /// [`crate::config::SceneConfig`]). Texts naming no known category get the base score.
 pub fn image_text_score(
     frame: &AnalysedFrame,
-    house: &House,
     config: &SimPerceptionConfig,
     lexicon: &Lexicon,
     text: &str,
@@ -142,18 +79,17 @@ pub fn image_text_score(
         0,
     );
     let noise = s.itm_noise_sd * gaussian(&mut rng);
-    let Some(name) = query else {
+    let Some(category) = query.and_then(Category::from_name) else {
         return (s.itm_base + noise).clamp(0.0, 1.0) as f32;
     };
-    let category = Category::from_name(name);
     let px: f64 = frame
         .views
         .iter()
         .map(|v| {
-            let weight = match category {
-                Some(c) if c == v.category => 1.0,
-                Some(c) => config.look_alike_rate(v.category, c),
-                None => 0.0,
+            let weight = if v.category == category {
+                1.0
+            } else {
+                config.look_alike_rate(v.category, category)
             };
             weight * v.visible_px as f64 * v.evidence.max(0.2)
         })
@@ -163,7 +99,7 @@ pub fn image_text_score(
             * f64::from(frame.truth.instance_ids.height_px()))
         .max(1.0);
     let object_cue = (px * scale / s.itm_full_object_px).min(1.0).sqrt();
-    let room_cue = seen_room(frame, house).map_or(0.0, |r| f64::from(room_prior(name, r.name())));
+    let room_cue = expected_typicality(&view_posterior(frame, config, 0), category);
     (s.itm_base + s.itm_object_gain * object_cue + s.itm_room_gain * room_cue + noise)
         .clamp(0.0, 1.0) as f32
 }
@@ -175,24 +111,24 @@ mod tests {
     use crate::frame_truth::tests::{scene, small_camera, truth_at};
 
     #[test]
-    fn room_labelling_prefers_the_seen_room() {
+    fn room_labelling_sums_to_one_and_follows_the_objects() {
         let house = scene();
         let cfg = SimPerceptionConfig::default();
+        // From (0.5, 2) facing +x: the chair (and the far stool) are in view.
         let f = analyse(
             truth_at(&house, 0.5, 0.0, 3),
             &house,
             &small_camera(),
             &cfg.visibility,
         );
-        assert_eq!(seen_room(&f, &house), Some(RoomType::LivingRoom));
-        let names: Vec<String> = ["kitchen", "living room", "dining room", "bedroom"]
+        let names: Vec<String> = ["kitchen", "living room", "dining room", "bathroom"]
             .map(String::from)
             .to_vec();
-        let r = label_room(&f, &house, &cfg, &Lexicon::new(), &names);
+        let r = label_room(&f, &cfg, &Lexicon::new(), &names);
         let total: f32 = r.probabilities.iter().map(|p| p.probability).sum();
         assert!((total - 1.0).abs() < 1e-5);
-        assert_eq!(r.best().map(|p| p.room.as_str()), Some("living room"));
-        assert!(r.probability_of("dining room") > r.probability_of("bedroom"));
+        // A chair argues for a dining room more than for a bathroom.
+        assert!(r.probability_of("dining room") > r.probability_of("bathroom"));
     }
 
     #[test]
@@ -213,9 +149,9 @@ mod tests {
             &cfg.visibility,
         );
         let text = "Seems like there is a chair ahead.";
-        let a = image_text_score(&facing, &house, &cfg, &lex, text);
-        let b = image_text_score(&away, &house, &cfg, &lex, text);
+        let a = image_text_score(&facing, &cfg, &lex, text);
+        let b = image_text_score(&away, &cfg, &lex, text);
         assert!(a > b + 0.2, "facing {a} away {b}");
-        assert!(image_text_score(&facing, &house, &cfg, &lex, "hello") < a);
+        assert!(image_text_score(&facing, &cfg, &lex, "hello") < a);
     }
 }

@@ -20,6 +20,10 @@ pub enum Stream {
     Room,
     /// Image-text score.
     ImageText,
+    /// Segmentation of one box.
+    Segment,
+    /// Room guess of a description.
+    DescribeRoom,
 }
 
 fn splitmix64(mut x: u64) -> u64 {

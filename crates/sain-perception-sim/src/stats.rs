@@ -1,16 +1,19 @@
-//! Measured quality of the built-in perception: detection precision and recall, and attribute
-//! accuracy of descriptions, by distance band (for `sain perception stats`).
+//! Measured quality of the built-in perception by distance band (for `sain perception
+//! stats`): detection precision and recall; of the descriptions of true detections, the
+//! accuracy of the stated visual attributes, the accuracy of the stated room, and the share
+//! of descriptions that state every annotated visual attribute exactly (an exact copy).
 
 use serde::{Deserialize, Serialize};
 
 use sain_models::{
-    Attribute, BuiltinLanguage, DescribeRequest, DetectionRequest, Detections, FrameRef,
-    MarkedRegion, ModelError, Perception, SegmentationRequest, Vlm,
+    DetectionRequest, Detections, FrameRef, MarkedRegion, ModelError, Perception,
+    SegmentationRequest,
 };
-use sain_sim::{Annotation, Category};
+use sain_sim::{Annotation, Category, RoomType};
 use sain_types::RgbImage;
 
 use crate::backend::SimPerception;
+use crate::describe::{Perceived, PerceivedObject};
 use crate::frame_truth::AnalysedFrame;
 
 /// Upper edges of the distance bands, metres; a last band holds everything farther.
@@ -35,6 +38,15 @@ pub struct BandCounts {
     pub attributes_correct: u64,
     /// Attributes the description left out or hedged.
     pub attributes_missing: u64,
+    /// Descriptions of true detections.
+    pub descriptions: u64,
+    /// Of those, descriptions stating all five visual attributes (colour, material, shape,
+    /// size, texture) plainly and exactly as annotated.
+    pub exact_copies: u64,
+    /// Descriptions stating a room plainly.
+    pub rooms_compared: u64,
+    /// Of those, naming the room type the object stands in.
+    pub rooms_correct: u64,
 }
 
 impl BandCounts {
@@ -54,6 +66,30 @@ impl BandCounts {
     pub fn attribute_accuracy(&self) -> Option<f64> {
         (self.attributes_compared > 0)
             .then(|| self.attributes_correct as f64 / self.attributes_compared as f64)
+    }
+
+    /// Correct / stated rooms, or `None` if no room was stated.
+    pub fn room_accuracy(&self) -> Option<f64> {
+        (self.rooms_compared > 0).then(|| self.rooms_correct as f64 / self.rooms_compared as f64)
+    }
+
+    /// Exact copies / descriptions, or `None` without descriptions.
+    pub fn exact_copy_share(&self) -> Option<f64> {
+        (self.descriptions > 0).then(|| self.exact_copies as f64 / self.descriptions as f64)
+    }
+
+    /// Adds another band's counts, field by field.
+    pub fn add(&mut self, b: &BandCounts) {
+        self.true_positives += b.true_positives;
+        self.false_positives += b.false_positives;
+        self.false_negatives += b.false_negatives;
+        self.attributes_compared += b.attributes_compared;
+        self.attributes_correct += b.attributes_correct;
+        self.attributes_missing += b.attributes_missing;
+        self.descriptions += b.descriptions;
+        self.exact_copies += b.exact_copies;
+        self.rooms_compared += b.rooms_compared;
+        self.rooms_correct += b.rooms_correct;
     }
 }
 
@@ -152,57 +188,73 @@ impl PerceptionStats {
         matched
     }
 
-    /// Compares the facts read from a description with the annotation (colour, material,
-    /// shape, size, texture, room) at the object's distance.
-    pub fn record_attributes(
+    /// Compares what a description states (colour, material, shape, size, texture; room) with
+    /// the annotation and the true room type, at the object's distance.
+    pub fn record_description(
         &mut self,
         distance_m: f64,
-        described: &sain_models::TargetFacts,
+        perceived: &PerceivedObject,
         annotation: &Annotation,
-        room_name: &str,
+        true_room: Option<RoomType>,
     ) {
-        let truth: [(Attribute, &str); 6] = [
-            (Attribute::Colour, annotation.colour.name()),
-            (Attribute::Material, annotation.material.name()),
-            (Attribute::Shape, annotation.shape.name()),
-            (Attribute::Size, annotation.size.name()),
-            (Attribute::Texture, annotation.texture.name()),
-            (Attribute::Room, room_name),
-        ];
         let Some(band) = self.band_mut(distance_m) else {
             return;
         };
-        for (attribute, value) in truth {
-            let said: Vec<&str> = described.values(attribute).collect();
-            if said.is_empty() {
-                band.attributes_missing += 1;
-            } else {
-                band.attributes_compared += 1;
-                if said.contains(&value) {
-                    band.attributes_correct += 1;
+        let checks: [Option<bool>; 5] = [
+            stated_equal(&perceived.colour, &annotation.colour),
+            stated_equal(&perceived.material, &annotation.material),
+            stated_equal(&perceived.shape, &annotation.shape),
+            stated_equal(&perceived.size, &annotation.size),
+            stated_equal(&perceived.texture, &annotation.texture),
+        ];
+        band.descriptions += 1;
+        for check in checks {
+            match check {
+                Some(correct) => {
+                    band.attributes_compared += 1;
+                    band.attributes_correct += u64::from(correct);
                 }
+                None => band.attributes_missing += 1,
             }
+        }
+        if checks.iter().all(|c| *c == Some(true)) {
+            band.exact_copies += 1;
+        }
+        if let (Perceived::Stated(room), Some(truth)) = (&perceived.room, true_room) {
+            band.rooms_compared += 1;
+            band.rooms_correct += u64::from(*room == truth);
         }
     }
 
     /// Adds another set of counts.
     pub fn merge(&mut self, other: &PerceptionStats) {
         for (a, b) in self.bands.iter_mut().zip(&other.bands) {
-            a.true_positives += b.true_positives;
-            a.false_positives += b.false_positives;
-            a.false_negatives += b.false_negatives;
-            a.attributes_compared += b.attributes_compared;
-            a.attributes_correct += b.attributes_correct;
-            a.attributes_missing += b.attributes_missing;
+            a.add(b);
         }
+    }
+
+    /// Every band added up.
+    pub fn total(&self) -> BandCounts {
+        let mut all = BandCounts::default();
+        for b in &self.bands {
+            all.add(b);
+        }
+        all
+    }
+}
+
+/// `Some(correct)` for a plainly stated value, `None` when hedged or left out.
+fn stated_equal<T: PartialEq>(perceived: &Perceived<T>, truth: &T) -> Option<bool> {
+    match perceived {
+        Perceived::Stated(v) => Some(v == truth),
+        Perceived::Hedged(_) | Perceived::Omitted => None,
     }
 }
 
 /// Measures one published frame: detects `query`, counts detections, and for every true
-/// positive segments, describes (hedged attributes count as missing) and compares attributes.
+/// positive segments and compares what the description states with the annotation.
 pub fn measure_frame(
     backend: &SimPerception,
-    language: &BuiltinLanguage,
     frame_id: u64,
     query: Category,
     stats: &mut PerceptionStats,
@@ -219,47 +271,23 @@ pub fn measure_frame(
         let Some(view) = id.and_then(|id| f.view(id)) else {
             continue;
         };
-        let Some(object) = backend_house_object(backend, view.id) else {
+        let Some(object) = backend.house().object(view.id) else {
             continue;
         };
         let mask = backend
             .segment(frame, &SegmentationRequest { box_px: det.box_px })?
             .mask;
-        let description = backend.describe_candidate(
-            frame,
-            &DescribeRequest {
-                region: MarkedRegion {
-                    box_px: det.box_px,
-                    mask,
-                },
-                category: query.name().to_string(),
-            },
-        )?;
-        let mentions = sain_models::builtin::mentions::find_mentions(
-            language.lexicon(),
-            &description.text,
-            None,
-        );
-        let certain = sain_models::builtin::mentions::facts_from_mentions(&mentions, None, false);
-        let room = backend_room_name(backend, object.room);
-        stats.record_attributes(view.distance_m, &certain, &object.annotation, &room);
+        let region = MarkedRegion {
+            box_px: det.box_px,
+            mask,
+        };
+        let Some(perceived) = backend.perceive_region(frame_id, &region, query.name())? else {
+            continue;
+        };
+        let true_room = backend.house().room(object.room).map(|r| r.room_type);
+        stats.record_description(view.distance_m, &perceived, &object.annotation, true_room);
     }
     Ok(())
-}
-
-fn backend_house_object(
-    backend: &SimPerception,
-    id: sain_sim::ObjectId,
-) -> Option<sain_sim::Object> {
-    backend.house().object(id).cloned()
-}
-
-fn backend_room_name(backend: &SimPerception, room: sain_sim::RoomId) -> String {
-    backend
-        .house()
-        .room(room)
-        .map(|r| r.room_type.name().to_string())
-        .unwrap_or_default()
 }
 
 #[cfg(test)]
@@ -283,7 +311,6 @@ mod tests {
     #[test]
     fn clean_perception_is_perfect_and_noisy_is_not() {
         let house = Arc::new(scene());
-        let lang = BuiltinLanguage::new();
         let mut clean = PerceptionStats::default();
         let mut noisy = PerceptionStats::default();
         let b_clean = SimPerception::new(
@@ -303,8 +330,8 @@ mod tests {
             let t = truth_at(&house, x, 0.0, k);
             b_clean.publish(t.clone());
             b_noisy.publish(t);
-            measure_frame(&b_clean, &lang, k, Category::Chair, &mut clean).unwrap();
-            measure_frame(&b_noisy, &lang, k, Category::Chair, &mut noisy).unwrap();
+            measure_frame(&b_clean, k, Category::Chair, &mut clean).unwrap();
+            measure_frame(&b_noisy, k, Category::Chair, &mut noisy).unwrap();
         }
         let near = clean.bands[0];
         assert_eq!(near.recall(), Some(1.0));

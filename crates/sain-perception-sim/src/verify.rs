@@ -1,11 +1,15 @@
-//! Yes / no / I-don't-know verification of a marked region, with log-probabilities whose
-//! entropy rises as the evidence falls and for look-alike categories.
+//! Yes / no / I-don't-know verification of a marked region, with log-probabilities derived
+//! from the evidence: entropy rises as the evidence falls, and the model leans to "yes" on
+//! look-alikes and on absent objects that fit the scene (POPE's adversarial split, see
+//! [`crate::config`]).
 
 use sain_models::{AnswerLogprobs, BinaryMask, RegionVerification};
 use sain_sim::Category;
 
 use crate::config::SimPerceptionConfig;
 use crate::frame_truth::{AnalysedFrame, ObjectView};
+use crate::room_cues::expected_typicality;
+use crate::scene::view_posterior;
 use crate::seeding::{gaussian, stream, Stream};
 
 /// The object a mask marks: the one covering the largest share of the mask, if that share is
@@ -43,12 +47,23 @@ pub fn verify(
     let q = &config.vqa;
     let object = marked_object(frame, mask, q.min_mask_share);
     let (evidence, belief) = match (object, target) {
-        (None, _) => (q.background_evidence, q.unrelated_belief),
-        (Some(v), Some(t)) if v.category == t => (v.evidence, 1.0 - q.unrelated_belief),
+        (None, Some(t)) => {
+            // Nothing there: the yes-bias grows with how well the target fits the scene.
+            let context = expected_typicality(&view_posterior(frame, config, key), t);
+            (
+                q.background_evidence,
+                q.unrelated_belief + q.absent_yes_bias * context,
+            )
+        }
+        (None, None) => (q.background_evidence, q.unrelated_belief),
+        (Some(v), Some(t)) if v.category == t => (
+            v.evidence,
+            q.true_belief_min + (q.true_belief_max - q.true_belief_min) * v.evidence,
+        ),
         (Some(v), Some(t)) => {
             let r = config.look_alike_rate(v.category, t);
             let b = if r > 0.0 {
-                (r * q.look_alike_belief_scale).min(0.9)
+                (r * q.look_alike_belief_scale).min(0.9) + q.look_alike_yes_bias
             } else {
                 q.unrelated_belief
             };
@@ -76,9 +91,9 @@ pub fn verify(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::detect::segment;
     use crate::frame_truth::analyse;
     use crate::frame_truth::tests::{scene, small_camera, truth_at};
+    use crate::segment::exact_mask;
     use sain_models::{gate, GateConfig, RegionVerification, VerifyAnswer};
     use sain_sim::ObjectId;
 
@@ -98,7 +113,7 @@ mod tests {
             &cfg.visibility,
         );
         let view = f.view(ObjectId(id)).unwrap();
-        let mask = segment(&f, &view.box_px);
+        let mask = exact_mask(&f, &view.box_px, 0.1);
         verify(&f, &cfg, &mask, Some(target), 0)
     }
 
