@@ -350,8 +350,11 @@ fn check(run: &Run) {
         graph.edges().len(),
         seen_rooms.len()
     );
+    // The upper bound counts the rooms looked into as well: open-plan and L-shaped rooms of
+    // the generated houses are seen from their neighbours without being entered.
+    let looked_into = seen_rooms.len().max(entered);
     assert!(
-        regions >= entered.saturating_sub(1).max(1) && regions <= 2 * entered + 3,
+        regions >= entered.saturating_sub(1).max(1) && regions <= 2 * looked_into + 3,
         "{id}: {regions} regions for {entered} rooms entered"
     );
     // Distinct region peaks mostly lie in distinct house rooms.
