@@ -1,0 +1,118 @@
+"""Both adapters driven through whole episodes in the evaluators' formats, compared with the
+same episodes run natively.
+
+The observation dicts are habitat's (uint8 RGB, float32 depth normalised over the sensor
+range, GPS ``[forward, right]``, compass), with one deviation in the equality tests: GPS and
+compass are float64, not habitat's float32. Rounding the pose to float32 (about 1e-6 m)
+flips a near-tie in the planner now and then, and the trajectories part (3 of 8 runs here);
+``test_float32_pose_runs_whole_episodes`` drives the adapters with float32 too.
+"""
+
+import numpy as np
+import pytest
+
+import sain_nav
+from sain_nav.adapters import (
+    HabitatCamera,
+    SainDialogAgent,
+    SainObjectNavAgent,
+    from_habitat_observation,
+    to_habitat_observation,
+)
+
+from conftest import run_habitat_benchmark, run_iign_evaluator
+
+IIGN_WORLD = {"max_questions": 5}
+IIGN_CAMERA = HabitatCamera(min_depth_m=0.0, max_depth_m=10.0)
+OBJECTNAV_WORLD = {"camera": {"min_depth_m": 0.5, "max_depth_m": 5.0}}
+OBJECTNAV_CAMERA = HabitatCamera(min_depth_m=0.5, max_depth_m=5.0)
+
+
+def test_habitat_formats_round_trip(episodes):
+    env = sain_nav.Env(episodes[0])
+    env.step("turn_left")
+    observation = env.step("forward")
+    obs = to_habitat_observation(observation, IIGN_CAMERA)
+    assert obs["depth"].shape == (480, 640, 1) and obs["depth"].dtype == np.float32
+    assert 0.0 <= obs["depth"].min() and obs["depth"].max() <= 1.0
+    assert obs["gps"].dtype == np.float32 and obs["gps"].shape == (2,)
+    back = from_habitat_observation(obs, IIGN_CAMERA)
+    np.testing.assert_allclose(back["depth_m"], observation["depth_m"], rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(back["odom_pose"], observation["odom_pose"], atol=1e-6)
+
+
+def test_iign_adapter_equals_the_native_run(episodes):
+    asked = 0
+    for episode in episodes:
+        env = sain_nav.Env(episode, IIGN_WORLD)
+        agent = SainDialogAgent(agent_factory=lambda: env.agent("sain-d"), camera=IIGN_CAMERA)
+        result = run_iign_evaluator(agent, env, IIGN_CAMERA)
+        native = sain_nav.run_native(episode, "sain-d", IIGN_WORLD)
+        assert result["log"] == native["log"], episode.episode_id
+        assert result["metrics"] == native["metrics"]
+        assert result["actions"].count(6) == len(native["log"]["dialogue"])
+        assert [d["message"] for d in agent.dialogs[::2]] == [t["question"] for t in native["log"]["dialogue"]]
+        assert agent.questions_asked <= 5
+        asked += agent.questions_asked
+    assert asked > 0, "the episodes exercised the ask/answer flow"
+
+
+def test_iign_adapter_reads_internnav_agent_config():
+    class AgentCfg:
+        model_settings = {"variant": "fbe", "min_depth": 0.5, "max_depth": 5.0, "max_questions": 3}
+
+    agent = SainDialogAgent(AgentCfg())
+    assert agent.variant == "fbe"
+    assert agent.camera.max_depth_m == 5.0 and agent.max_questions == 3
+    assert agent.device == "cpu" and agent.dialogs == [] and agent.messages == []
+
+
+def test_iign_adapter_refuses_a_missing_answer(episodes):
+    env = sain_nav.Env(episodes[0], IIGN_WORLD)
+    agent = SainDialogAgent(agent_factory=lambda: env.agent("sain-d"), camera=IIGN_CAMERA)
+    agent.reset(env)
+    obs = to_habitat_observation(env.reset(), IIGN_CAMERA)
+    assert agent.step(obs, env, info={"step": 0, "episode_instruction": env.instruction}) == 6
+    with pytest.raises(ValueError, match="npc_answer"):
+        agent.step(obs, env, info={"step": 0})
+
+
+def test_habitat_adapter_equals_the_native_run(episodes):
+    asked = 0
+    for episode in episodes[:2]:
+        env = sain_nav.Env(episode, OBJECTNAV_WORLD)
+        agent = SainObjectNavAgent(
+            agent_factory=lambda: env.agent("sain-d"),
+            ask=env.ask,
+            categories=["bed", episode.target_category],
+            camera=OBJECTNAV_CAMERA,
+        )
+        result = run_habitat_benchmark(agent, env, OBJECTNAV_CAMERA, goal_index=1)
+        native = sain_nav.run_native(episode, "sain-d", OBJECTNAV_WORLD)
+        assert result["log"] == native["log"], episode.episode_id
+        assert result["metrics"] == native["metrics"]
+        assert [q for q, _ in agent.dialogue] == [t["question"] for t in native["log"]["dialogue"]]
+        asked += len(agent.dialogue)
+    assert asked > 0
+
+
+def test_habitat_adapter_instruction_from_objectgoal():
+    agent = SainObjectNavAgent(agent_factory=lambda: None)
+    assert agent.instruction({"objectgoal": np.array([4])}) == "Search for the tv monitor."
+    with pytest.raises(ValueError, match="objectgoal"):
+        agent.instruction({"objectgoal": np.array([6])})
+
+
+def test_float32_pose_runs_whole_episodes(episodes):
+    episode = episodes[0]
+    env = sain_nav.Env(episode, IIGN_WORLD)
+    agent = SainDialogAgent(agent_factory=lambda: env.agent("sain-d"), camera=IIGN_CAMERA)
+    result = run_iign_evaluator(agent, env, IIGN_CAMERA, pose_dtype=np.float32)
+    assert env.done and result["metrics"]["steps"] > 0
+    assert 0 < agent.questions_asked <= 5
+    env = sain_nav.Env(episode, OBJECTNAV_WORLD)
+    agent = SainObjectNavAgent(
+        agent_factory=lambda: env.agent("sain-d"), ask=env.ask, categories=[episode.target_category], camera=OBJECTNAV_CAMERA
+    )
+    result = run_habitat_benchmark(agent, env, OBJECTNAV_CAMERA, goal_index=0, pose_dtype=np.float32)
+    assert env.done and agent.dialogue
