@@ -23,7 +23,8 @@ class Agent:
     ``"http"``, ``http`` = the HTTP backends). ``perception``, ``vlm``, ``language``: Python
     objects with methods named after the operations (see ``sain_nav.models``). ``camera``:
     the camera settings (``width_px``, ``height_px``, ``hfov_deg``, ``sensor_height_m``, ...)
-    used when ``intrinsics`` or ``odom_from_camera`` are not given.
+    used when ``intrinsics`` or ``odom_from_camera`` are not given. ``max_questions`` caps
+    all questions together (the public evaluator's 5).
     """
 
     def __init__(
@@ -35,6 +36,7 @@ class Agent:
         vlm: Any = None,
         language: Any = None,
         camera: Optional[Mapping[str, Any]] = None,
+        max_questions: Optional[int] = None,
     ) -> None: ...
     def reset(self, instruction: str) -> None:
         """Starts an episode with ``instruction`` ("Search for the chair.")."""

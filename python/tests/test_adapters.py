@@ -66,6 +66,21 @@ def test_iign_adapter_reads_internnav_agent_config():
     assert agent.camera.max_depth_m == 5.0 and agent.max_questions == 3
     assert agent.device == "cpu" and agent.dialogs == [] and agent.messages == []
 
+    class Sensor:
+        def __init__(self, **kw):
+            self.__dict__.update(kw)
+
+    class WithSensors:
+        model_settings = {
+            "sim_sensors_config": Sensor(
+                depth_sensor=Sensor(min_depth=0.0, max_depth=10.0, hfov=79), rgb_sensor=Sensor(position=[0.0, 1.25, 0.0])
+            )
+        }
+
+    agent = SainDialogAgent(WithSensors())
+    assert agent.camera == HabitatCamera(0.0, 10.0, 79.0, 1.25)
+    assert agent.variant == "sain-d" and agent.max_questions == 5
+
 
 def test_iign_adapter_refuses_a_missing_answer(episodes):
     env = sain_nav.Env(episodes[0], IIGN_WORLD)

@@ -89,3 +89,12 @@ def test_non_contiguous_arrays_are_accepted(episodes):
     assert not rgb.flags["C_CONTIGUOUS"]
     out = agent.step(rgb, obs["depth_m"], obs["odom_from_camera"], obs["intrinsics"])
     assert out["action"] in ("forward", "turn_left", "turn_right", "stop")
+
+
+def test_max_questions_caps_the_budget(tmp_path):
+    path = tmp_path / "agent.toml"
+    path.write_text("[dialogue.budget]\ntotal = 9\n")
+    agent = sain_nav.Agent("sain-d", str(path), perception=object(), vlm=object(), max_questions=5)
+    assert agent.config["dialogue"]["budget"]["total"] == 5
+    agent = sain_nav.Agent("sain-d", {"dialogue": {"budget": {"total": 2}}}, perception=object(), vlm=object(), max_questions=5)
+    assert agent.config["dialogue"]["budget"]["total"] == 2

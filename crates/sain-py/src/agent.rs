@@ -203,9 +203,11 @@ pub fn action_parts(action: &Action) -> (&'static str, Option<&str>) {
 
 #[pymethods]
 impl PyAgent {
-    /// A SAIN agent of the preset `variant`, with `config` laid over it.
+    /// A SAIN agent of the preset `variant`, with `config` laid over it; `max_questions` caps
+    /// all questions together (the public evaluator's 5).
     #[new]
-    #[pyo3(signature = (variant = "sain-d", config = None, *, perception = None, vlm = None, language = None, camera = None))]
+    #[pyo3(signature = (variant = "sain-d", config = None, *, perception = None, vlm = None, language = None, camera = None, max_questions = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         variant: &str,
         config: Option<Bound<'_, PyAny>>,
@@ -213,6 +215,7 @@ impl PyAgent {
         vlm: Option<Py<PyAny>>,
         language: Option<Py<PyAny>>,
         camera: Option<Bound<'_, PyAny>>,
+        max_questions: Option<u32>,
     ) -> PyResult<Self> {
         let camera = match camera {
             Some(c) => layered(
@@ -232,7 +235,7 @@ impl PyAgent {
             },
             sim: None,
             camera,
-            question_cap: None,
+            question_cap: max_questions,
         })
     }
 

@@ -36,6 +36,22 @@ def _setting(agent_config: Any, key: str, default: Any) -> Any:
     return default
 
 
+def _sensor_camera(agent_config: Any) -> Optional[HabitatCamera]:
+    """The camera of InternNav's ``model_settings["sim_sensors_config"]``, when present."""
+    sensors = _setting(agent_config, "sim_sensors_config", None)
+    depth = getattr(sensors, "depth_sensor", None)
+    rgb = getattr(sensors, "rgb_sensor", None)
+    if depth is None:
+        return None
+    position = getattr(rgb, "position", None)
+    return HabitatCamera(
+        min_depth_m=float(depth.min_depth),
+        max_depth_m=float(depth.max_depth),
+        hfov_deg=float(depth.hfov),
+        camera_height_m=float(position[1]) if position is not None else 1.25,
+    )
+
+
 def _instruction(env: Any, info: Optional[Mapping[str, Any]]) -> Optional[str]:
     if info is not None and info.get("episode_instruction"):
         return str(info["episode_instruction"])
@@ -54,7 +70,8 @@ class SainDialogAgent:
     """SAIN as an agent of InternNav's IIGN dialogue evaluator.
 
     ``agent_config`` may be InternNav's ``AgentCfg`` (its ``model_settings`` are read: ``variant``,
-    ``config``, ``min_depth``, ``max_depth``, ``hfov``, ``camera_height``, ``max_questions``) or
+    ``config``, ``max_questions``, and the camera from ``sim_sensors_config`` as InternNav's own
+    agents read it, else from ``min_depth``, ``max_depth``, ``hfov``, ``camera_height``) or
     ``None``. ``agent_factory`` builds the :class:`sain_nav.Agent` for each episode; by default
     ``Agent(variant, config, camera=...)`` with the HTTP or Python models the config names.
     ``instruction_of(env, info)`` overrides where the instruction is read (default:
@@ -76,7 +93,7 @@ class SainDialogAgent:
         self.agent_config = agent_config
         self.variant = variant or _setting(agent_config, "variant", "sain-d")
         self.config = config if config is not None else _setting(agent_config, "config", None)
-        self.camera = camera or HabitatCamera(
+        self.camera = camera or _sensor_camera(agent_config) or HabitatCamera(
             min_depth_m=float(_setting(agent_config, "min_depth", 0.0)),
             max_depth_m=float(_setting(agent_config, "max_depth", 10.0)),
             hfov_deg=float(_setting(agent_config, "hfov", 79.0)),
@@ -98,16 +115,12 @@ class SainDialogAgent:
     def _build_agent(self, width_px: int, height_px: int) -> Agent:
         if self.agent_factory is not None:
             return self.agent_factory()
-        config: Any = self.config
-        if config is None or isinstance(config, Mapping):
-            # The evaluator's cap on all questions, laid over the given settings.
-            config = dict(config or {})
-            dialogue = dict(config.get("dialogue", {}))
-            budget = dict(dialogue.get("budget", {}))
-            budget["total"] = self.max_questions
-            dialogue["budget"] = budget
-            config["dialogue"] = dialogue
-        return Agent(self.variant, config, camera=self.camera.sain_camera(width_px, height_px))
+        return Agent(
+            self.variant,
+            self.config,
+            camera=self.camera.sain_camera(width_px, height_px),
+            max_questions=self.max_questions,
+        )
 
     def reset(self, env: Any = None) -> None:
         """Starts an episode (the agent itself is built at the first step, when the image size
