@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use sain_sim::episode::EpisodeGeneratorConfig;
 use sain_sim::world::WorldConfig;
 use serde::{Deserialize, Serialize};
@@ -24,8 +24,8 @@ pub fn load(path: Option<&Path>) -> Result<SainConfig> {
     let config = match path {
         None => SainConfig::default(),
         Some(path) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("cannot read config file {}", path.display()))?;
+            let text = read_bounded_text(path, MAX_CONFIG_BYTES, "MAX_CONFIG_BYTES")
+                .context("cannot read the config file")?;
             toml::from_str(&text)
                 .with_context(|| format!("config file {} is not valid", path.display()))?
         }
@@ -33,9 +33,16 @@ pub fn load(path: Option<&Path>) -> Result<SainConfig> {
     let origin = path
         .map(|p| p.display().to_string())
         .unwrap_or_else(|| "defaults".into());
+    validate(config, &origin)
+}
+
+/// Checks every section of a parsed configuration; `origin` names where it came from.
+pub fn validate(config: SainConfig, origin: &str) -> Result<SainConfig> {
     config
         .world
         .validate()
+        .with_context(|| format!("invalid [world] settings ({origin})"))?;
+    check_camera_memory(&config, available_memory_bytes())
         .with_context(|| format!("invalid [world] settings ({origin})"))?;
     config
         .episodes
@@ -50,9 +57,142 @@ pub fn load(path: Option<&Path>) -> Result<SainConfig> {
 
 /// Prints the effective configuration.
 pub fn print(config: &SainConfig) -> Result<()> {
-    print!(
+    out!(
         "{}",
         toml::to_string_pretty(config).context("cannot serialise the configuration")?
     );
     Ok(())
+}
+
+/// Bytes one camera pixel takes across the frames an episode holds at once (RGB 3, depth 4,
+/// instance ids 4, in the world's frame, the observation and the agent's copy): 3 x 11.
+pub const CAMERA_BYTES_PER_PIXEL: u64 = 33;
+
+/// Refuses a camera whose frames would not fit in `available_bytes` of memory (when known).
+pub fn check_camera_memory(config: &SainConfig, available_bytes: Option<u64>) -> Result<()> {
+    let camera = &config.world.camera;
+    let needed = u64::from(camera.width_px) * u64::from(camera.height_px) * CAMERA_BYTES_PER_PIXEL;
+    if let Some(available) = available_bytes {
+        if needed > available {
+            bail!(
+                "camera {}x{} px needs about {} MB for one episode's frames (CAMERA_BYTES_PER_PIXEL = {CAMERA_BYTES_PER_PIXEL}), more than the {} MB of memory available; lower camera.width_px/height_px",
+                camera.width_px,
+                camera.height_px,
+                needed >> 20,
+                available >> 20
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Memory available to new allocations (`MemAvailable` of `/proc/meminfo`), when known.
+pub fn available_memory_bytes() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    kib.checked_mul(1024)
+}
+
+/// The largest config file read, bytes (MAX_CONFIG_BYTES).
+pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
+
+/// Reads a UTF-8 text file of at most `max_bytes` bytes (`setting` names the bound in the
+/// error), never buffering more, so that a link to `/dev/zero` fails fast.
+pub fn read_bounded_text(path: &Path, max_bytes: u64, setting: &str) -> Result<String> {
+    use std::io::Read as _;
+    let file =
+        std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
+    let mut bytes = Vec::new();
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("cannot read {}", path.display()))?;
+    if bytes.len() as u64 > max_bytes {
+        bail!(
+            "{} is larger than {max_bytes} bytes ({setting})",
+            path.display()
+        );
+    }
+    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
+    String::from_utf8(bytes.to_vec()).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let line = bytes
+            .get(..at)
+            .map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
+            + 1;
+        anyhow::anyhow!("{}:{line}: not UTF-8 text", path.display())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use proptest::prelude::*;
+
+    use super::*;
+
+    #[test]
+    fn a_bom_and_bounds_are_handled() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.toml");
+        std::fs::write(&path, b"\xEF\xBB\xBF[world]\nmax_steps = 10\n").unwrap();
+        assert_eq!(load(Some(&path)).unwrap().world.max_steps, 10);
+        std::fs::write(&path, b"[world]\n\xE9 = 1\n").unwrap();
+        let msg = format!("{:#}", load(Some(&path)).unwrap_err());
+        assert!(
+            msg.contains("c.toml:2") && msg.contains("not UTF-8"),
+            "{msg}"
+        );
+        #[cfg(unix)]
+        {
+            let link = dir.path().join("zero.toml");
+            std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+            let msg = format!("{:#}", load(Some(&link)).unwrap_err());
+            assert!(msg.contains("MAX_CONFIG_BYTES"), "{msg}");
+        }
+    }
+
+    #[test]
+    fn a_camera_too_large_for_memory_is_refused() {
+        let mut config = SainConfig::default();
+        config.world.camera.width_px = 8192;
+        config.world.camera.height_px = 8192;
+        let msg = check_camera_memory(&config, Some(1 << 30))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("8192x8192") && msg.contains("width_px"),
+            "{msg}"
+        );
+        check_camera_memory(&SainConfig::default(), Some(1 << 30)).unwrap();
+        check_camera_memory(&config, None).unwrap();
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+        /// Whatever TOML arrives, reading and validating it gives a configuration or an
+        /// error, never a panic.
+        #[test]
+        fn the_config_reader_never_panics(text in "(\\[(world|episodes|models|world\\.camera|world\\.navigation|world\\.oracle|world\\.generator|models\\.http)\\]\n|[a-z_]{1,24} = (-?[0-9.e]{1,12}|true|\"[a-z:/.]{0,12}\"|\\[[0-9., ]{0,20}\\])\n){0,60}") {
+            if let Ok(config) = toml::from_str::<SainConfig>(&text) {
+                let _ = validate(config, "fuzz");
+            }
+        }
+
+        /// Real keys with arbitrary numbers (large, negative, NaN-like) are validated, not
+        /// trusted.
+        #[test]
+        fn real_keys_with_wild_numbers_are_checked(value in any::<f64>(), int in any::<i64>()) {
+            for text in [
+                format!("[world.camera]\nwidth_px = {int}\n"),
+                format!("[world.navigation]\nagent_radius_m = {value:?}\n"),
+                format!("[world]\nmax_steps = {int}\n"),
+                format!("[episodes]\nmin_start_distance_m = {value:?}\n"),
+            ] {
+                if let Ok(config) = toml::from_str::<SainConfig>(&text) {
+                    let _ = validate(config, "fuzz");
+                }
+            }
+        }
+    }
 }

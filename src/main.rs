@@ -1,5 +1,7 @@
 //! The `sain` command-line tool: thin wrappers over the workspace's libraries.
 
+#[macro_use]
+mod output;
 mod canvas;
 mod commands;
 mod config;
@@ -7,6 +9,7 @@ mod frames_folder;
 mod images;
 mod models_config;
 
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -80,10 +83,15 @@ fn main() -> ExitCode {
         Command::Perception(cmd) => commands::perception::run(cmd, &config),
         Command::Config => config::print(&config),
     });
-    match result {
+    match result.and_then(|()| output::flush_stdout()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {error:#}");
+            // Standard error may fail too (`2>/dev/full`); there is nothing left to tell then.
+            let _ = writeln!(
+                std::io::stderr().lock(),
+                "error: {}",
+                output::error_chain_text(&error)
+            );
             ExitCode::FAILURE
         }
     }

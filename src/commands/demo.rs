@@ -32,21 +32,23 @@ pub fn run(args: &DemoArgs, config: &SainConfig) -> Result<()> {
     let episodes = generate_episodes(args.count, args.seed, &config.episodes)?;
     let file = args.out.join("episodes.jsonl.gz");
     write_episodes(&file, &episodes)?;
-    println!(
+    outln!(
         "generated {} episodes -> {}",
         episodes.len(),
         file.display()
     );
     for episode in episodes.iter().take(args.render) {
         let files = super::render::render_episode(episode, config, &args.out.join("render"), 40.0)?;
-        println!(
+        outln!(
             "rendered {} ({}, start distance {:.2} m):",
-            episode.episode_id, episode.instruction, episode.start_distance_m
+            episode.episode_id,
+            episode.instruction,
+            episode.start_distance_m
         );
         for f in files {
-            println!("  {}", f.display());
+            outln!("  {}", f.display());
         }
     }
-    println!("done in {:.1} s", started.elapsed().as_secs_f64());
+    outln!("done in {:.1} s", started.elapsed().as_secs_f64());
     Ok(())
 }

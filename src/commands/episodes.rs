@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use anyhow::{Context, Result};
+use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use sain_sim::episode::{generate_episodes, read_episodes, write_episodes};
 use sain_sim::generator::generate_house;
@@ -43,6 +43,9 @@ pub struct GenerateArgs {
     /// Largest geodesic start distance, metres (overrides the config).
     #[arg(long)]
     pub max_distance_m: Option<f64>,
+    /// Replace the output file if it exists.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Arguments naming an episode file.
@@ -72,12 +75,21 @@ fn generate(args: &GenerateArgs, config: &SainConfig) -> Result<()> {
     if let Some(d) = args.max_distance_m {
         gen.max_start_distance_m = d;
     }
+    if args.count == 0 {
+        bail!("--count must be at least 1 (an episode file with no episode is refused by every reader)");
+    }
+    if args.out.exists() && !args.force {
+        bail!(
+            "{} exists; pass --force to replace it, or choose another --out",
+            args.out.display()
+        );
+    }
     let started = std::time::Instant::now();
     let episodes = generate_episodes(args.count, args.seed, &gen)?;
     write_episodes(&args.out, &episodes)?;
     let houses: std::collections::BTreeSet<u64> = episodes.iter().map(|e| e.house_seed).collect();
     let mean_d = episodes.iter().map(|e| e.start_distance_m).sum::<f64>() / episodes.len() as f64;
-    println!(
+    outln!(
         "wrote {} episodes over {} houses to {} (mean start distance {:.2} m, {:.1} s)",
         episodes.len(),
         houses.len(),
@@ -109,7 +121,7 @@ fn check(args: &CheckArgs, config: &SainConfig) -> Result<()> {
             )
         })?;
     }
-    println!(
+    outln!(
         "{}: all {} episodes are consistent with the world",
         args.file.display(),
         episodes.len()
@@ -119,12 +131,17 @@ fn check(args: &CheckArgs, config: &SainConfig) -> Result<()> {
 
 fn list(args: &CheckArgs) -> Result<()> {
     let episodes = read_episodes(&args.file)?;
-    println!(
+    outln!(
         "{:<5} {:<12} {:>20} {:>7} {:<16} {:>8}",
-        "index", "id", "house seed", "target", "category", "d0 [m]"
+        "index",
+        "id",
+        "house seed",
+        "target",
+        "category",
+        "d0 [m]"
     );
     for (i, e) in episodes.iter().enumerate() {
-        println!(
+        outln!(
             "{:<5} {:<12} {:>20} {:>7} {:<16} {:>8.2}",
             i,
             e.episode_id,

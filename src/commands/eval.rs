@@ -20,9 +20,9 @@ use sain_eval::preset::{Preset, AGENT_VARIANTS};
 use sain_eval::records::{record_keys, write_records, RecordWriter};
 use sain_eval::reference::{ExpertRunner, EXPERT_VARIANT};
 use sain_eval::report::{build_report, Report, ReportOptions};
-use sain_eval::run_folder::{pending_items, RunFolder};
+use sain_eval::run_folder::{pending_items, RunFolder, RunFolderError};
 use sain_eval::shard::{work_items, Shard};
-use sain_sim::episode::{read_episodes, Episode};
+use sain_sim::episode::{check_episode_set, read_episodes, Episode};
 use sain_sim::world::WorldConfig;
 
 use crate::config::SainConfig;
@@ -73,9 +73,13 @@ pub struct RunArgs {
     /// Run folder (manifest, episodes, records, reports).
     #[arg(long, value_name = "DIR", required = true)]
     pub out: Option<PathBuf>,
-    /// Worker threads (default: the available cores).
+    /// Worker threads (default: the available cores; at most MAX_JOBS_PER_CORE = 4 per core
+    /// unless --force-jobs).
     #[arg(long, value_name = "N")]
     pub jobs: Option<usize>,
+    /// Allow --jobs above 4 per core.
+    #[arg(long)]
+    pub force_jobs: bool,
     /// Continue the run in --out: skip recorded pairs, redo a damaged last record. Options
     /// left out are taken from the folder's manifest.
     #[arg(long)]
@@ -91,7 +95,7 @@ pub struct MergeArgs {
     /// Run folders to merge.
     #[arg(required = true, num_args = 1..)]
     pub folders: Vec<PathBuf>,
-    /// Output folder (must not hold records yet).
+    /// Output folder (must not hold records yet; locked while the merge writes it).
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
 }
@@ -153,6 +157,27 @@ fn check_variants(variants: &[String]) -> Result<()> {
     Ok(())
 }
 
+/// Worker threads allowed per core without `--force-jobs` (MAX_JOBS_PER_CORE): more only
+/// adds memory and start-up time, since episodes are CPU-bound.
+pub const MAX_JOBS_PER_CORE: usize = 4;
+
+/// The worker threads of a run: `jobs` (default: the cores), checked against
+/// [`MAX_JOBS_PER_CORE`] unless `force`.
+pub fn worker_threads(jobs: Option<usize>, force: bool, cores: usize) -> Result<usize> {
+    let cores = cores.max(1);
+    let jobs = jobs.unwrap_or(cores);
+    if jobs == 0 {
+        bail!("--jobs must be at least 1");
+    }
+    let max = cores.saturating_mul(MAX_JOBS_PER_CORE);
+    if jobs > max && !force {
+        bail!(
+            "--jobs {jobs} is more than {MAX_JOBS_PER_CORE} per core ({max} on this machine's {cores} core(s), MAX_JOBS_PER_CORE); pass --force-jobs to run that many threads anyway"
+        );
+    }
+    Ok(jobs)
+}
+
 fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
     let Some(out) = &args.out else {
         bail!("--out DIR is required");
@@ -160,13 +185,23 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
     if args.limit == Some(0) {
         bail!("--limit must be at least 1");
     }
-    if args.jobs == Some(0) {
-        bail!("--jobs must be at least 1");
-    }
+    let cores = std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get);
+    let jobs = worker_threads(args.jobs, args.force_jobs, cores)?;
     let folder = RunFolder::new(out);
-    // When resuming, options left out come from the folder's manifest.
-    let previous = if args.resume && folder.manifest_path().exists() {
-        Some(folder.read_manifest()?)
+    // When resuming, options left out come from the folder's manifest; a folder without one
+    // holds nothing to resume.
+    let previous = if args.resume {
+        if !folder.manifest_path().exists() && folder.read_records()?.is_empty() {
+            return Err(RunFolderError::NothingToResume {
+                dir: out.to_path_buf(),
+            }
+            .into());
+        }
+        folder
+            .manifest_path()
+            .exists()
+            .then(|| folder.read_manifest())
+            .transpose()?
     } else {
         None
     };
@@ -190,27 +225,41 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
     check_variants(&variants)?;
     let shard = args.shard.or(previous.as_ref().and_then(|m| m.shard));
 
-    let (source, mut episodes) = match (&args.episodes, args.set, &previous) {
+    let (source, mut episodes, from_file) = match (&args.episodes, args.set, &previous) {
         (Some(path), _, _) => (
             format!("file:{}", path.display()),
-            read_episodes(path).with_context(|| "cannot read the episode file")?,
+            read_episodes(path).context("cannot read the episode file")?,
+            true,
         ),
-        (None, Some(set), _) => (format!("set:{set}"), generate_set(set)?),
-        (None, None, Some(m)) => (m.episodes.source.clone(), folder.read_episodes()?),
+        (None, Some(set), _) => (format!("set:{set}"), generate_set(set)?, false),
+        (None, None, Some(m)) => (m.episodes.source.clone(), folder.read_episodes()?, true),
         (None, None, None) => (
             format!("set:{}", EvalSet::Main),
             generate_set(EvalSet::Main)?,
+            false,
         ),
     };
     if let Some(limit) = args.limit {
         episodes.truncate(limit);
+    }
+    if from_file {
+        // Built-in sets are consistent by construction; a file is checked whole before the
+        // first episode runs, so that a bad episode cannot stop the run half-way.
+        check_all_episodes(&episodes, config, &source)?;
     }
     let settings = serde_json::json!({
         "config": config,
         "success": SuccessConfig::default(),
     });
     let manifest = RunManifest::new(preset, &source, &episodes, &variants, shard, settings)?;
+    // `prepared` holds the folder's lock until this function returns.
     let prepared = folder.prepare(&manifest, &episodes, args.resume)?;
+    if let Some(pid) = prepared.lock.stale_pid() {
+        eprintln!(
+            "{}: took over the lock of process {pid}, which ended without releasing it",
+            prepared.lock.path().display()
+        );
+    }
     if let Some(tail) = &prepared.repaired_tail {
         eprintln!(
             "{}:{}: damaged last record ({}) removed; its episode runs again",
@@ -226,9 +275,6 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
         None => all,
     };
     let pending = pending_items(&mine, &variants, &episodes, &record_keys(&prepared.records));
-    let jobs = args.jobs.unwrap_or_else(|| {
-        std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
-    });
     eprintln!(
         "sain eval: {} variant(s) x {} episode(s) from {source}{}; {} to run, {} already recorded; {jobs} job(s); folder {}",
         variants.len(),
@@ -242,14 +288,22 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
     let started = Instant::now();
     let result = run_pending(&folder, &episodes, &variants, &pending, jobs, config);
     let elapsed_s = started.elapsed().as_secs_f64();
-    let report = write_report(&folder, &manifest, &episodes)?;
-    result.with_context(|| {
-        format!(
+    if let Err(error) = result {
+        // The run's own error comes first; a report of the finished episodes is still
+        // attempted, and its failure (a full disk, most likely) is only a note.
+        if let Err(report_error) = write_report(&folder, &manifest, &episodes) {
+            eprintln!(
+                "note: the report of the finished episodes could not be written either: {}",
+                crate::output::error_chain_text(&report_error)
+            );
+        }
+        return Err(error.context(format!(
             "the run stopped; finished episodes are kept in {} (continue with --resume)",
             folder.records_path().display()
-        )
-    })?;
-    print_report(&report);
+        )));
+    }
+    let report = write_report(&folder, &manifest, &episodes)?;
+    print_report(&report)?;
     let ran = pending.len();
     eprintln!(
         "ran {ran} episode(s) in {elapsed_s:.1} s ({:.2} s per episode with {jobs} job(s)); reports in {}",
@@ -354,22 +408,38 @@ fn write_report(
     Ok(report)
 }
 
-fn print_report(report: &Report) {
-    println!("## {}\n", report.title);
+fn print_report(report: &Report) -> Result<()> {
+    outln!("## {}\n", report.title);
     if report.preset == Some(Preset::Failures) {
-        println!("{}", report.failure_table_markdown());
+        outln!("{}", report.failure_table_markdown());
     }
-    println!("{}", report.results_table_markdown());
+    outln!("{}", report.results_table_markdown());
+    Ok(())
+}
+
+fn check_all_episodes(episodes: &[Episode], config: &SainConfig, source: &str) -> Result<()> {
+    let problems = check_episode_set(episodes, &config.world.generator, &config.world.navigation);
+    if problems.is_empty() {
+        return Ok(());
+    }
+    let list: Vec<String> = problems.iter().map(|p| format!("  {p}")).collect();
+    bail!(
+        "{} of {} episodes from {source} do not fit the world; nothing was run:\n{}",
+        problems.len(),
+        episodes.len(),
+        list.join("\n")
+    )
 }
 
 fn run_merge(args: &MergeArgs) -> Result<()> {
     let folders: Vec<RunFolder> = args.folders.iter().map(|d| RunFolder::new(d)).collect();
     let merged = merge_runs(&folders)?;
     let out = RunFolder::new(&args.out);
-    out.prepare(&merged.manifest, &merged.episodes, false)?;
+    // Held until the merge is written.
+    let _prepared = out.prepare(&merged.manifest, &merged.episodes, false)?;
     write_records(&out.records_path(), &merged.records)?;
     let report = write_report(&out, &merged.manifest, &merged.episodes)?;
-    print_report(&report);
+    print_report(&report)?;
     let expected = merged.manifest.variants.len() * merged.episodes.len();
     eprintln!(
         "merged {} record(s) from {} folder(s) ({} duplicate(s) that agreed) into {}",

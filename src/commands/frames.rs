@@ -82,7 +82,7 @@ pub fn run(args: &FramesArgs, config: &SainConfig) -> Result<()> {
         }
         observation = world.step(&action)?.observation;
     }
-    println!(
+    outln!(
         "wrote {written} frames of episode {} to {}",
         episode.episode_id,
         args.out.display()

@@ -280,7 +280,7 @@ pub fn run(args: &MapsArgs) -> Result<()> {
     let json_path = args.out.join("maps.json");
     fs::write(&json_path, serde_json::to_string_pretty(&summary)?)
         .with_context(|| format!("writing {}", json_path.display()))?;
-    println!(
+    outln!(
         "{} frames: explored {:.1} m2, {} frontiers, graph {} leaf / {} branch / {} path nodes, {} rooms, {} objects",
         summary.frames,
         summary.explored_area_m2,
@@ -291,11 +291,11 @@ pub fn run(args: &MapsArgs) -> Result<()> {
         summary.rooms.len(),
         summary.objects.len()
     );
-    println!(
+    outln!(
         "median per-frame update {:.3} ms (obstacle + explored + frontiers + value + objects); median graph+room refresh {:.3} ms",
         summary.median_frame_update_ms, summary.median_refresh_ms
     );
-    println!("wrote {}", args.out.display());
+    outln!("wrote {}", args.out.display());
     Ok(())
 }
 

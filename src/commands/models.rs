@@ -762,14 +762,14 @@ pub fn check(args: &CheckArgs, config: &SainConfig) -> Result<()> {
         .map_or(episode.target_category.name(), |s| s.0.as_str())
         .to_string();
     let mut samples = Samples::new(&subject, Some(&view));
-    println!(
+    outln!(
         "episode {} (target {}), start view {}x{} px; sample requests ask about: {subject}",
         episode.episode_id,
         episode.target_category.name(),
         view.rgb.width_px(),
         view.rgb.height_px()
     );
-    println!(
+    outln!(
         "backends: perception = {}, vlm = {}, language = {}",
         config.models.perception.name(),
         config.models.vlm.name(),
@@ -829,9 +829,9 @@ pub fn check(args: &CheckArgs, config: &SainConfig) -> Result<()> {
             }
         }
     }
-    print_table(&rows_header, &rows);
+    print_table(&rows_header, &rows)?;
     if failures.is_empty() {
-        println!("all {} operations ok", rows.len());
+        outln!("all {} operations ok", rows.len());
         return Ok(());
     }
     for f in &failures {
@@ -840,7 +840,7 @@ pub fn check(args: &CheckArgs, config: &SainConfig) -> Result<()> {
     bail!("{} of {} operations failed", failures.len(), rows.len())
 }
 
-fn print_table(header: &[&str; 5], rows: &[[String; 5]]) {
+fn print_table(header: &[&str; 5], rows: &[[String; 5]]) -> Result<()> {
     let mut widths = header.map(|h| h.chars().count());
     for row in rows {
         for (w, cell) in widths.iter_mut().zip(row) {
@@ -856,12 +856,14 @@ fn print_table(header: &[&str; 5], rows: &[[String; 5]]) {
                 out.push_str(&format!("{cell:<w$}  "));
             }
         }
-        println!("{}", out.trim_end());
+        outln!("{}", out.trim_end());
+        anyhow::Ok(())
     };
-    line(*header);
+    line(*header)?;
     for row in rows {
-        line([&row[0], &row[1], &row[2], &row[3], &row[4]]);
+        line([&row[0], &row[1], &row[2], &row[3], &row[4]])?;
     }
+    Ok(())
 }
 
 /// Fills `region.mask` from `region.box_px` when a request gives a box only.
@@ -886,12 +888,19 @@ fn fill_region_mask(input: &mut Value, width_px: u32, height_px: u32) -> Result<
     Ok(())
 }
 
+/// The longest `answer` (and `question`) a request may carry, characters
+/// (MAX_ANSWER_CHARS): an oracle's answer is a sentence or two.
+pub const MAX_ANSWER_CHARS: usize = 10_000;
+
+/// The largest request file read, bytes (MAX_REQUEST_BYTES).
+pub const MAX_REQUEST_BYTES: u64 = 64 << 20;
+
 /// Reads the user's request JSON: an object, or nothing.
 fn read_input(args: &CallArgs) -> Result<Option<serde_json::Map<String, Value>>> {
     let (text, origin) = match (&args.input, &args.input_file) {
         (Some(t), _) => (t.clone(), "--input".to_string()),
         (None, Some(p)) => (
-            std::fs::read_to_string(p).with_context(|| format!("cannot read {}", p.display()))?,
+            crate::config::read_bounded_text(p, MAX_REQUEST_BYTES, "MAX_REQUEST_BYTES")?,
             p.display().to_string(),
         ),
         (None, None) => return Ok(None),
@@ -899,7 +908,17 @@ fn read_input(args: &CallArgs) -> Result<Option<serde_json::Map<String, Value>>>
     let value: Value =
         serde_json::from_str(&text).with_context(|| format!("{origin} is not valid JSON"))?;
     match value {
-        Value::Object(map) => Ok(Some(map)),
+        Value::Object(map) => {
+            for field in ["answer", "question"] {
+                if let Some(Value::String(t)) = map.get(field) {
+                    let chars = t.chars().count();
+                    if chars > MAX_ANSWER_CHARS {
+                        bail!("{origin}: `{field}` is {chars} characters, more than MAX_ANSWER_CHARS ({MAX_ANSWER_CHARS})");
+                    }
+                }
+            }
+            Ok(Some(map))
+        }
         other => bail!("{origin} must be a JSON object (the operation's request), got {other}"),
     }
 }
@@ -1005,7 +1024,7 @@ pub fn call(args: &CallArgs, config: &SainConfig) -> Result<()> {
     }
     let called = dispatch(operation, &backends.models, frame, input, &config.models)
         .map_err(|e| anyhow::anyhow!(failure_message(&label, &e)))?;
-    println!("{}", serde_json::to_string_pretty(&called.json)?);
+    outln!("{}", serde_json::to_string_pretty(&called.json)?);
     Ok(())
 }
 

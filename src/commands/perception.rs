@@ -166,7 +166,7 @@ pub fn stats(args: &StatsArgs, config: &SainConfig) -> Result<()> {
             .collect(),
         total: band_report("all".into(), all),
     };
-    print_report(&report);
+    print_report(&report)?;
     if let Some(path) = &args.out {
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(parent)
@@ -174,7 +174,7 @@ pub fn stats(args: &StatsArgs, config: &SainConfig) -> Result<()> {
         }
         std::fs::write(path, serde_json::to_string_pretty(&report)?)
             .with_context(|| format!("cannot write {}", path.display()))?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     Ok(())
 }
@@ -197,18 +197,29 @@ fn ratio(x: Option<f64>) -> String {
     x.map_or("-".into(), |v| format!("{v:.3}"))
 }
 
-fn print_report(report: &StatsReport) {
-    println!(
+fn print_report(report: &StatsReport) -> Result<()> {
+    outln!(
         "built-in perception, seed {}: {} episodes, {} frames, {} detector queries",
-        report.seed, report.episodes, report.frames, report.detector_queries
+        report.seed,
+        report.episodes,
+        report.frames,
+        report.detector_queries
     );
-    println!(
+    outln!(
         "{:<8} {:>6} {:>6} {:>6} {:>9} {:>7} {:>9} {:>9} {:>8}",
-        "band", "TP", "FP", "FN", "precision", "recall", "attrs", "attr acc", "missing"
+        "band",
+        "TP",
+        "FP",
+        "FN",
+        "precision",
+        "recall",
+        "attrs",
+        "attr acc",
+        "missing"
     );
     for b in report.bands.iter().chain(std::iter::once(&report.total)) {
         let c = &b.counts;
-        println!(
+        outln!(
             "{:<8} {:>6} {:>6} {:>6} {:>9} {:>7} {:>9} {:>9} {:>8}",
             b.band,
             c.true_positives,
@@ -221,7 +232,8 @@ fn print_report(report: &StatsReport) {
             c.attributes_missing
         );
     }
-    println!("(distance: median depth of the instance's visible pixels; attrs: attributes stated in descriptions of true detections, missing: left out or hedged)");
+    outln!("(distance: median depth of the instance's visible pixels; attrs: attributes stated in descriptions of true detections, missing: left out or hedged)");
+    Ok(())
 }
 
 #[cfg(test)]

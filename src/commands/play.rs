@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use sain_sim::world::EpisodeWorld;
+use sain_sim::world::{EpisodeWorld, MAX_QUESTION_CHARS};
 use sain_types::Action;
 
 use crate::config::SainConfig;
@@ -27,6 +27,9 @@ pub struct PlayArgs {
     pub script: Option<PathBuf>,
 }
 
+/// The largest action script read, bytes (MAX_SCRIPT_BYTES).
+pub const MAX_SCRIPT_BYTES: u64 = 1 << 20;
+
 /// Parses the action list syntax of `sain play`.
 pub fn parse_actions(text: &str) -> Result<Vec<Action>> {
     let mut actions = Vec::new();
@@ -35,13 +38,23 @@ pub fn parse_actions(text: &str) -> Result<Vec<Action>> {
         if item.is_empty() {
             continue;
         }
-        if let Some(q) = item
-            .strip_prefix("ask:")
-            .or_else(|| item.strip_prefix("ask "))
-        {
+        if item.to_ascii_lowercase().starts_with("ask") && !item.starts_with("ask:") {
+            bail!(
+                "action {}: {item:?}: write a question as `ask: <question>` (with the colon)",
+                i + 1
+            );
+        }
+        if let Some(q) = item.strip_prefix("ask:") {
             let q = q.trim();
             if q.is_empty() {
                 bail!("action {}: `ask:` needs a question", i + 1);
+            }
+            let chars = q.chars().count();
+            if chars > MAX_QUESTION_CHARS {
+                bail!(
+                    "action {}: the question is {chars} characters, more than MAX_QUESTION_CHARS ({MAX_QUESTION_CHARS})",
+                    i + 1
+                );
             }
             actions.push(Action::Ask {
                 question: q.to_string(),
@@ -77,18 +90,20 @@ pub fn parse_actions(text: &str) -> Result<Vec<Action>> {
 pub fn run(args: &PlayArgs, config: &SainConfig) -> Result<()> {
     let text = match (&args.actions, &args.script) {
         (Some(a), None) => a.clone(),
-        (None, Some(p)) => std::fs::read_to_string(p)
-            .with_context(|| format!("cannot read action script {}", p.display()))?,
+        (None, Some(p)) => {
+            crate::config::read_bounded_text(p, MAX_SCRIPT_BYTES, "MAX_SCRIPT_BYTES")
+                .context("cannot read the action script")?
+        }
         _ => bail!("give the actions with --actions \"...\" or --script FILE"),
     };
     let actions = parse_actions(&text)?;
     let episode = super::pick_episode(&args.episodes, &args.episode)?;
     let mut world = EpisodeWorld::new(&episode, &config.world)?;
     world.reset();
-    println!("episode {}: {}", episode.episode_id, episode.instruction);
+    outln!("episode {}: {}", episode.episode_id, episode.instruction);
     for action in &actions {
         if world.is_done() {
-            println!("(episode ended; the remaining actions are ignored)");
+            outln!("(episode ended; the remaining actions are ignored)");
             break;
         }
         let outcome = world.step(action)?;
@@ -100,8 +115,8 @@ pub fn run(args: &PlayArgs, config: &SainConfig) -> Result<()> {
                 .and_then(|t| t.kind)
                 .map(|k| k.name())
                 .unwrap_or("refused");
-            println!("Q ({kind}): {question}");
-            println!("A: {}", outcome.observation.answer.unwrap_or_default());
+            outln!("Q ({kind}): {question}");
+            outln!("A: {}", outcome.observation.answer.unwrap_or_default());
         }
     }
     let metrics = sain_eval::outcome::score_log(
@@ -109,7 +124,7 @@ pub fn run(args: &PlayArgs, config: &SainConfig) -> Result<()> {
         world.log(),
         &sain_eval::SuccessConfig::default(),
     )?;
-    println!("{}", serde_json::to_string_pretty(&metrics)?);
+    outln!("{}", serde_json::to_string_pretty(&metrics)?);
     Ok(())
 }
 
@@ -137,5 +152,8 @@ mod tests {
             .contains("jump"));
         assert!(parse_actions("f*x").is_err());
         assert!(parse_actions("ask:").is_err());
+        let msg = parse_actions("ask What is it?").unwrap_err().to_string();
+        assert!(msg.contains("ask: <question>"), "{msg}");
+        assert!(parse_actions(&format!("ask: {}", "x".repeat(MAX_QUESTION_CHARS + 1))).is_err());
     }
 }

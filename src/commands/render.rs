@@ -31,7 +31,7 @@ pub struct RenderArgs {
 pub fn run(args: &RenderArgs, config: &SainConfig) -> Result<()> {
     let episode = super::pick_episode(&args.episodes, &args.episode)?;
     let files = render_episode(&episode, config, &args.out, args.pixels_per_m)?;
-    println!(
+    outln!(
         "episode {} ({}; target {} #{}, start distance {:.2} m):",
         episode.episode_id,
         episode.instruction,
@@ -40,7 +40,7 @@ pub fn run(args: &RenderArgs, config: &SainConfig) -> Result<()> {
         episode.start_distance_m
     );
     for f in files {
-        println!("  {}", f.display());
+        outln!("  {}", f.display());
     }
     Ok(())
 }

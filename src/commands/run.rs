@@ -147,11 +147,13 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
     fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
 
-    println!(
+    outln!(
         "episode {} (house {}): {}",
-        episode.episode_id, episode.house_seed, episode.instruction
+        episode.episode_id,
+        episode.house_seed,
+        episode.instruction
     );
-    println!("variant {} ({})", preset.name, preset.label);
+    outln!("variant {} ({})", preset.name, preset.label);
     let started = Instant::now();
     let options = RunOptions {
         keep_traces: args.trace,
@@ -163,8 +165,8 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
     let scored = score_log(&episode.episode_id, &run.log, &SuccessConfig::default())
         .context("scoring the episode")?;
 
-    print_dialogue(&run);
-    print_metrics(&scored, &run, wall_time_s);
+    print_dialogue(&run)?;
+    print_metrics(&scored, &run, wall_time_s)?;
 
     let title = LegendTitle {
         variant: preset.label.to_string(),
@@ -188,19 +190,19 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
     let (ww, wh) = draw_world(&episode, &run, config, &world_path)?;
     let json_path = args.out.join("episode.json");
     write_record(&json_path, &episode, preset, &scored, &run, wall_time_s)?;
-    println!("wrote:");
-    println!(
+    outln!("wrote:");
+    outln!(
         "  {} ({}x{})",
         topdown_path.display(),
         topdown.width(),
         topdown.height()
     );
-    println!("  {} ({ww}x{wh})", world_path.display());
-    println!("  {}", json_path.display());
+    outln!("  {} ({ww}x{wh})", world_path.display());
+    outln!("  {}", json_path.display());
     if args.trace {
         let trace_path = args.out.join("trace.jsonl");
         write_traces(&trace_path, &run)?;
-        println!("  {} ({} steps)", trace_path.display(), run.traces.len());
+        outln!("  {} ({} steps)", trace_path.display(), run.traces.len());
     }
     Ok(())
 }
@@ -258,55 +260,61 @@ fn failure_name(f: sain_eval::FailureKind) -> String {
         .unwrap_or_else(|| format!("{f:?}"))
 }
 
-fn print_dialogue(run: &AgentRun) {
-    println!();
+fn print_dialogue(run: &AgentRun) -> Result<()> {
+    outln!();
     if run.log.dialogue.is_empty() {
-        println!("dialogue: (no questions)");
-        return;
+        outln!("dialogue: (no questions)");
+        return Ok(());
     }
-    println!("dialogue:");
+    outln!("dialogue:");
     for turn in &run.log.dialogue {
         let kind = turn.kind.map_or("refused", QuestionKind::name);
-        println!(
+        outln!(
             "  step {:>4}  {:<14} Q: {}",
-            turn.step_index, kind, turn.question
+            turn.step_index,
+            kind,
+            turn.question
         );
-        println!("  {:>4}       {:<14} A: {}", "", "", turn.answer);
+        outln!("  {:>4}       {:<14} A: {}", "", "", turn.answer);
     }
+    Ok(())
 }
 
-fn print_metrics(scored: &ScoredEpisode, run: &AgentRun, wall_time_s: f64) {
+fn print_metrics(scored: &ScoredEpisode, run: &AgentRun, wall_time_s: f64) -> Result<()> {
     let m = &scored.metrics;
     let yes_no = |b: bool| if b { "yes" } else { "no" };
-    println!();
-    println!("metrics:");
-    println!("  success (SR)     {}", yes_no(m.success));
-    println!("  SPL              {:.3}", m.spl);
-    println!("  oracle success   {}", yes_no(m.oracle_success));
+    outln!();
+    outln!("metrics:");
+    outln!("  success (SR)     {}", yes_no(m.success));
+    outln!("  SPL              {:.3}", m.spl);
+    outln!("  oracle success   {}", yes_no(m.oracle_success));
     if m.ne_m.is_finite() {
-        println!("  NE               {:.2} m", m.ne_m);
+        outln!("  NE               {:.2} m", m.ne_m);
     } else {
-        println!("  NE               unreachable");
+        outln!("  NE               unreachable");
     }
-    println!("  steps            {}", m.steps);
-    println!(
+    outln!("  steps            {}", m.steps);
+    outln!(
         "  questions        {} (information {}, route {}, disambiguation {})",
         m.questions.total(),
         m.questions.information,
         m.questions.route,
         m.questions.disambiguation
     );
-    println!(
+    outln!(
         "  failure          {}",
         m.failure.map_or_else(|| "-".to_string(), failure_name)
     );
-    println!(
+    outln!(
         "  start distance   {:.2} m, walked {:.2} m, collisions {}",
-        scored.start_distance_m, scored.path_length_m, scored.collisions
+        scored.start_distance_m,
+        scored.path_length_m,
+        scored.collisions
     );
-    println!("  model calls      {}", run.model_calls);
-    println!("  wall time        {wall_time_s:.2} s");
-    println!();
+    outln!("  model calls      {}", run.model_calls);
+    outln!("  wall time        {wall_time_s:.2} s");
+    outln!();
+    Ok(())
 }
 
 fn write_record(

@@ -14,6 +14,7 @@ pub mod records;
 pub mod reference;
 pub mod report;
 pub mod run_folder;
+pub mod run_lock;
 pub mod shard;
 #[cfg(test)]
 mod test_support;

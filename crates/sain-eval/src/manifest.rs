@@ -13,6 +13,9 @@ use crate::shard::Shard;
 /// Version of the manifest schema written by this build.
 pub const MANIFEST_SCHEMA_VERSION: u32 = 1;
 
+/// The largest manifest file read, bytes (one takes a few KB).
+pub const MAX_MANIFEST_BYTES: u64 = 16 << 20;
+
 /// The episode set of a run.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -129,10 +132,25 @@ impl RunManifest {
 
     /// Reads a manifest file.
     pub fn read(path: &Path) -> Result<Self, ManifestError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ManifestError::Io {
+        let io = |source| ManifestError::Io {
             path: path.to_path_buf(),
             source,
-        })?;
+        };
+        let file = std::fs::File::open(path).map_err(io)?;
+        let mut text = String::new();
+        std::io::Read::read_to_string(
+            &mut std::io::Read::take(file, MAX_MANIFEST_BYTES + 1),
+            &mut text,
+        )
+        .map_err(io)?;
+        if text.len() as u64 > MAX_MANIFEST_BYTES {
+            return Err(ManifestError::Invalid {
+                path: path.to_path_buf(),
+                message: format!(
+                    "longer than {MAX_MANIFEST_BYTES} bytes (MAX_MANIFEST_BYTES); not a run manifest"
+                ),
+            });
+        }
         let manifest: RunManifest =
             serde_json::from_str(&text).map_err(|e| ManifestError::Invalid {
                 path: path.to_path_buf(),
@@ -155,10 +173,17 @@ impl RunManifest {
         let text = serde_json::to_string_pretty(self).map_err(|e| ManifestError::Serialize {
             message: e.to_string(),
         })?;
-        std::fs::write(path, text + "\n").map_err(|source| ManifestError::Io {
+        // Written beside and renamed over, so that a kill mid-write never leaves a cut
+        // manifest (the rename is atomic).
+        let io = |source| ManifestError::Io {
             path: path.to_path_buf(),
             source,
-        })
+        };
+        let mut temp = path.as_os_str().to_owned();
+        temp.push(".tmp");
+        let temp = PathBuf::from(temp);
+        std::fs::write(&temp, text + "\n").map_err(io)?;
+        std::fs::rename(&temp, path).map_err(io)
     }
 
     /// Checks that `now` may add records to the run of this manifest (read from `path`): same

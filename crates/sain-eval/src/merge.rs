@@ -71,7 +71,14 @@ pub fn merge_runs(folders: &[RunFolder]) -> Result<MergedRun, MergeError> {
                 variants.push(v.clone());
             }
         }
-        for record in folder.read_records_strict()? {
+        let records = folder.read_records_strict()?;
+        crate::run_folder::check_belongs(
+            &folder.records_path(),
+            &records,
+            &other.variants,
+            &episodes,
+        )?;
+        for record in records {
             let key = record.key();
             match by_key.get(&key) {
                 Some((existing, _)) if existing.same_result(&record) => duplicates += 1,

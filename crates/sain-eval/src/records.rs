@@ -13,7 +13,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
-use sain_sim::episode::Episode;
+use sain_sim::episode::{read_bounded_line, BoundedLine, Episode};
 use sain_sim::world::DialogueTurn;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -204,6 +204,16 @@ pub enum RecordError {
         /// What is wrong.
         reason: String,
     },
+    /// A line is longer than [`MAX_RECORD_LINE_BYTES`].
+    #[error("{path}:{line}: the line is longer than {max_bytes} bytes (MAX_RECORD_LINE_BYTES); not a records file")]
+    LineTooLong {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// The bound.
+        max_bytes: usize,
+    },
     /// Two lines hold the same (variant, episode).
     #[error("{path}:{line}: duplicate record for variant {variant:?}, episode {episode_id:?} (first at line {first_line})")]
     Duplicate {
@@ -282,48 +292,76 @@ pub fn parse_record_line(line: &str) -> Result<EpisodeRecord, String> {
     Ok(record)
 }
 
+/// The longest line a records file may hold, bytes (a record with its dialogue takes a few
+/// KB); a longer line is an error, so that reading a wrong file (a link to `/dev/zero`) fails
+/// fast instead of filling memory.
+pub const MAX_RECORD_LINE_BYTES: usize = 4 << 20;
+
 /// Reads a record file. A missing file reads as empty. The last line is reported as damaged
-/// (not an error) when it lacks its newline or does not parse; any other bad line and any
-/// duplicate (variant, episode) is an error naming `file:line`. Blank lines are skipped.
+/// (not an error) when it lacks its newline or does not parse; any other bad line (a blank one
+/// included: the writer never writes one), a line longer than [`MAX_RECORD_LINE_BYTES`] and
+/// any duplicate (variant, episode) is an error naming `file:line`.
 pub fn read_records(path: &Path) -> Result<RecordScan, RecordError> {
-    let bytes = match std::fs::read(path) {
-        Ok(b) => b,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(RecordScan::default()),
-        Err(source) => {
-            return Err(RecordError::Io {
-                path: path.to_path_buf(),
-                source,
-            })
-        }
+    let io = |source| RecordError::Io {
+        path: path.to_path_buf(),
+        source,
     };
+    let file = match File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(RecordScan::default()),
+        Err(source) => return Err(io(source)),
+    };
+    let mut reader = std::io::BufReader::new(file);
     let mut scan = RecordScan::default();
     let mut seen: std::collections::HashMap<RecordKey, usize> = Default::default();
-    let mut offset = 0usize;
+    let mut offset = 0u64;
     let mut line_no = 0usize;
-    while offset < bytes.len() {
+    let mut buf = Vec::new();
+    // A failure of the previous line, kept until we know whether that line was the last.
+    let mut pending: Option<(usize, u64, String)> = None;
+    loop {
         line_no += 1;
-        let rest = bytes.get(offset..).unwrap_or_default();
-        let (line, terminated, next) = match rest.iter().position(|&b| b == b'\n') {
-            Some(end) => (rest.get(..end).unwrap_or_default(), true, offset + end + 1),
-            None => (rest, false, bytes.len()),
-        };
-        let is_last = next >= bytes.len();
-        let parsed = std::str::from_utf8(line)
-            .map_err(|e| format!("not UTF-8: {e}"))
+        let (terminated, bytes_read) =
+            match read_bounded_line(&mut reader, MAX_RECORD_LINE_BYTES, &mut buf).map_err(io)? {
+                BoundedLine::End => break,
+                BoundedLine::TooLong => {
+                    return Err(RecordError::LineTooLong {
+                        path: path.to_path_buf(),
+                        line: line_no,
+                        max_bytes: MAX_RECORD_LINE_BYTES,
+                    })
+                }
+                BoundedLine::Line {
+                    terminated,
+                    bytes_read,
+                } => (terminated, bytes_read),
+            };
+        if let Some((line, _, reason)) = pending.take() {
+            // A bad line followed by another one is not the trace of a kill.
+            return Err(RecordError::DamagedLine {
+                path: path.to_path_buf(),
+                line,
+                reason,
+            });
+        }
+        let parsed = std::str::from_utf8(&buf)
+            .map_err(|e| format!("not UTF-8 (invalid byte at column {})", e.valid_up_to() + 1))
             .and_then(|text| {
                 if text.trim().is_empty() {
-                    Ok(None)
+                    Err("blank line (records are never blank; remove it)".to_string())
                 } else {
-                    parse_record_line(text).map(Some)
+                    parse_record_line(text)
+                }
+            })
+            .and_then(|record| {
+                if terminated {
+                    Ok(record)
+                } else {
+                    Err("the line has no newline: its write was cut off".into())
                 }
             });
-        let parsed = match (parsed, terminated) {
-            (Ok(Some(_)), false) => Err("the line has no newline: its write was cut off".into()),
-            (other, _) => other,
-        };
         match parsed {
-            Ok(None) => {}
-            Ok(Some(record)) => {
+            Ok(record) => {
                 let key = record.key();
                 if let Some(&first_line) = seen.get(&key) {
                     return Err(RecordError::Duplicate {
@@ -337,22 +375,16 @@ pub fn read_records(path: &Path) -> Result<RecordScan, RecordError> {
                 seen.insert(key, line_no);
                 scan.records.push(record);
             }
-            Err(reason) if is_last => {
-                scan.damaged_tail = Some(DamagedTail {
-                    line: line_no,
-                    offset_bytes: offset as u64,
-                    reason,
-                });
-            }
-            Err(reason) => {
-                return Err(RecordError::DamagedLine {
-                    path: path.to_path_buf(),
-                    line: line_no,
-                    reason,
-                })
-            }
+            Err(reason) => pending = Some((line_no, offset, reason)),
         }
-        offset = next;
+        offset += bytes_read as u64;
+    }
+    if let Some((line, offset_bytes, reason)) = pending {
+        scan.damaged_tail = Some(DamagedTail {
+            line,
+            offset_bytes,
+            reason,
+        });
     }
     Ok(scan)
 }
@@ -553,6 +585,39 @@ mod tests {
             .unwrap()
             .replace("\"schema_version\":1", "\"schema_version\":7");
         assert!(parse_record_line(&other_version).unwrap_err().contains("7"));
+    }
+
+    #[test]
+    fn blank_lines_are_damage_and_long_lines_an_error() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("records.jsonl");
+        let a = record("a", "e1", true).to_line().unwrap();
+        let b = record("a", "e2", true).to_line().unwrap();
+        std::fs::write(&path, format!("{a}\n\n{b}\n")).unwrap();
+        let msg = read_records(&path).unwrap_err().to_string();
+        assert!(
+            msg.contains("records.jsonl:2") && msg.contains("blank"),
+            "{msg}"
+        );
+        std::fs::write(&path, vec![b'{'; MAX_RECORD_LINE_BYTES + 1]).unwrap();
+        assert!(matches!(
+            read_records(&path),
+            Err(RecordError::LineTooLong { line: 1, .. })
+        ));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_link_to_dev_zero_fails_fast() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("records.jsonl");
+        std::os::unix::fs::symlink("/dev/zero", &path).unwrap();
+        let started = std::time::Instant::now();
+        assert!(matches!(
+            read_records(&path),
+            Err(RecordError::LineTooLong { .. })
+        ));
+        assert!(started.elapsed().as_secs() < 5);
     }
 
     #[test]

@@ -4,10 +4,13 @@
 //! can be reproduced from the folder), `records.jsonl` (one line per finished (variant,
 //! episode)), and the reports `report.md`, `report.csv`, `report.json`, `budget_plot.png`.
 //!
-//! Rules: without `resume`, a folder whose records file is not empty is refused (results are
+//! Rules: every writer first takes the folder's exclusive lock ([`RunLock`]), so two
+//! processes never write one folder. Without `resume`, a folder whose records file is not empty is refused (results are
 //! never overwritten). With `resume`, the folder's manifest must match the new run's
 //! ([`RunManifest::check_resume`]); a damaged last record line (left by a kill) is cut off and
-//! reported, so that its episode is run again.
+//! reported, so that its episode is run again. Resuming a folder without a manifest (missing,
+//! empty, or not a run folder) is refused, and so is a record of a variant or episode that is
+//! not in the run.
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -22,6 +25,7 @@ use crate::records::{
     read_records, truncate_damaged_tail, DamagedTail, EpisodeRecord, RecordError, RecordKey,
 };
 use crate::report::Report;
+use crate::run_lock::{RunLock, RunLockError};
 use crate::shard::WorkItem;
 
 /// Manifest file name.
@@ -64,6 +68,39 @@ pub enum RunFolderError {
         /// The missing manifest.
         path: PathBuf,
     },
+    /// `--resume` was asked for a folder that holds no run.
+    #[error(
+        "{dir} holds no run to resume (no {MANIFEST_FILE}); drop --resume to start a new run there"
+    )]
+    NothingToResume {
+        /// The folder.
+        dir: PathBuf,
+    },
+    /// A folder given to read (merge) is not a run folder.
+    #[error("{dir} is not a run folder ({why})")]
+    NotARunFolder {
+        /// The folder.
+        dir: PathBuf,
+        /// What is missing.
+        why: String,
+    },
+    /// A record names a variant or an episode that is not in the run.
+    #[error("{path}:{line}: the record of variant {variant:?}, episode {episode_id:?} does not belong to this run (its {what} is not in {MANIFEST_FILE}); remove the line or use the folder it came from")]
+    ForeignRecord {
+        /// The records file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// Variant.
+        variant: String,
+        /// Episode id.
+        episode_id: String,
+        /// `variant` or `episode`.
+        what: &'static str,
+    },
+    /// The folder is locked by another process, or cannot be locked.
+    #[error(transparent)]
+    Lock(#[from] RunLockError),
     /// A manifest problem (including settings that differ on resume).
     #[error(transparent)]
     Manifest(#[from] ManifestError),
@@ -91,9 +128,11 @@ pub enum RunFolderError {
     Report(String),
 }
 
-/// What [`RunFolder::prepare`] found.
-#[derive(Debug, Clone, Default, PartialEq)]
+/// What [`RunFolder::prepare`] found, and the folder's lock (held until this is dropped).
+#[derive(Debug)]
 pub struct PreparedRun {
+    /// The folder's exclusive lock; keep it while writing.
+    pub lock: RunLock,
     /// The records already in the folder (empty for a new run).
     pub records: Vec<EpisodeRecord>,
     /// The damaged last line that was cut off, if any.
@@ -146,10 +185,16 @@ impl RunFolder {
             path: self.dir.clone(),
             source,
         })?;
+        let lock = RunLock::acquire(&self.dir)?;
         let records_path = self.records_path();
         let scan = read_records(&records_path)?;
         let found = scan.records.len() + usize::from(scan.damaged_tail.is_some());
         let manifest_path = self.manifest_path();
+        if resume && found == 0 && !manifest_path.exists() {
+            return Err(RunFolderError::NothingToResume {
+                dir: self.dir.clone(),
+            });
+        }
         if !resume && found > 0 {
             return Err(RunFolderError::NotEmpty {
                 path: records_path,
@@ -164,20 +209,42 @@ impl RunFolder {
             }
             RunManifest::read(&manifest_path)?.check_resume(manifest, &manifest_path)?;
         }
+        check_belongs(&records_path, &scan.records, &manifest.variants, episodes)?;
         if let Some(tail) = &scan.damaged_tail {
             truncate_damaged_tail(&records_path, tail)?;
         }
         manifest.write(&manifest_path)?;
-        write_episodes(&self.episodes_path(), episodes)?;
+        // Beside and renamed over, like the manifest: a kill never leaves a cut episodes file.
+        let episodes_path = self.episodes_path();
+        let temp = self.dir.join(format!("{EPISODES_FILE}.tmp"));
+        write_episodes(&temp, episodes)?;
+        std::fs::rename(&temp, &episodes_path).map_err(|source| RunFolderError::Io {
+            path: episodes_path,
+            source,
+        })?;
         Ok(PreparedRun {
+            lock,
             records: scan.records,
             repaired_tail: scan.damaged_tail,
         })
     }
 
-    /// Reads the manifest.
+    /// Reads the manifest; a missing folder or manifest is [`RunFolderError::NotARunFolder`].
     pub fn read_manifest(&self) -> Result<RunManifest, RunFolderError> {
-        Ok(RunManifest::read(&self.manifest_path())?)
+        if !self.dir.is_dir() {
+            return Err(RunFolderError::NotARunFolder {
+                dir: self.dir.clone(),
+                why: "no such folder".into(),
+            });
+        }
+        let path = self.manifest_path();
+        if !path.exists() {
+            return Err(RunFolderError::NotARunFolder {
+                dir: self.dir.clone(),
+                why: format!("it has no {MANIFEST_FILE}"),
+            });
+        }
+        Ok(RunManifest::read(&path)?)
     }
 
     /// Reads the episodes file.
@@ -239,6 +306,34 @@ impl RunFolder {
         paths.push(plot_path);
         Ok(paths)
     }
+}
+
+/// Checks that every record (record `i` is on line `i + 1`: the reader allows no blank line)
+/// names one of `variants` and one of `episodes`.
+pub fn check_belongs(
+    path: &Path,
+    records: &[EpisodeRecord],
+    variants: &[String],
+    episodes: &[Episode],
+) -> Result<(), RunFolderError> {
+    let ids: HashSet<&str> = episodes.iter().map(|e| e.episode_id.as_str()).collect();
+    for (i, r) in records.iter().enumerate() {
+        let what = if !variants.contains(&r.variant) {
+            "variant"
+        } else if !ids.contains(r.episode_id.as_str()) {
+            "episode"
+        } else {
+            continue;
+        };
+        return Err(RunFolderError::ForeignRecord {
+            path: path.to_path_buf(),
+            line: i + 1,
+            variant: r.variant.clone(),
+            episode_id: r.episode_id.clone(),
+            what,
+        });
+    }
+    Ok(())
 }
 
 /// The items of `items` that have no record in `done`, in order.
@@ -366,6 +461,60 @@ mod tests {
             folder.prepare(&manifest, &episodes, true),
             Err(RunFolderError::NoManifest { .. })
         ));
+    }
+
+    #[test]
+    fn resume_of_a_missing_or_empty_folder_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let (episodes, _, manifest) = setup(&["a"], 1);
+        for folder in [dir.path().join("missing"), dir.path().to_path_buf()] {
+            let err = RunFolder::new(&folder)
+                .prepare(&manifest, &episodes, true)
+                .unwrap_err();
+            assert!(
+                matches!(err, RunFolderError::NothingToResume { .. }),
+                "{err}"
+            );
+            assert!(err.to_string().contains("drop --resume"), "{err}");
+        }
+    }
+
+    #[test]
+    fn a_second_writer_is_refused_while_the_first_holds_the_folder() {
+        let dir = tempfile::tempdir().unwrap();
+        let folder = RunFolder::new(dir.path());
+        let (episodes, _, manifest) = setup(&["a"], 1);
+        let first = folder.prepare(&manifest, &episodes, false).unwrap();
+        let msg = folder
+            .prepare(&manifest, &episodes, true)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("in use") && msg.contains(&format!("pid {}", std::process::id())),
+            "{msg}"
+        );
+        drop(first);
+        folder.prepare(&manifest, &episodes, true).unwrap();
+    }
+
+    #[test]
+    fn records_of_another_run_are_refused_on_resume() {
+        let dir = tempfile::tempdir().unwrap();
+        let folder = RunFolder::new(dir.path());
+        let (episodes, _, manifest) = setup(&["a"], 2);
+        drop(folder.prepare(&manifest, &episodes, false).unwrap());
+        let w = RecordWriter::append_to(&folder.records_path()).unwrap();
+        w.append(&record("a", "e0", true)).unwrap();
+        w.append(&record("a", "e9", true)).unwrap();
+        drop(w);
+        let msg = folder
+            .prepare(&manifest, &episodes, true)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            msg.contains("records.jsonl:2") && msg.contains("e9") && msg.contains("episode"),
+            "{msg}"
+        );
     }
 
     #[test]

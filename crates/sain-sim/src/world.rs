@@ -39,6 +39,10 @@ pub struct WorldConfig {
     pub max_questions: Option<u32>,
 }
 
+/// The longest question the oracle answers, characters (MAX_QUESTION_CHARS); a longer one is
+/// refused with an answer that says so, and not counted.
+pub const MAX_QUESTION_CHARS: usize = 1000;
+
 impl Default for WorldConfig {
     fn default() -> Self {
         Self {
@@ -63,6 +67,15 @@ impl WorldConfig {
         self.generator.validate()?;
         if self.max_steps == 0 {
             return Err(WorldError::Config("max_steps must be at least 1".into()));
+        }
+        let diameter_m = 2.0 * self.navigation.agent_radius_m;
+        let narrowest_door_m = self.generator.door_width_m[0].min(self.generator.door_width_m[1]);
+        if diameter_m >= narrowest_door_m {
+            return Err(WorldError::Config(format!(
+                "navigation.agent_radius_m = {} m: an agent {diameter_m} m wide cannot pass the narrowest door (generator.door_width_m starts at {narrowest_door_m} m); use a radius below {} m",
+                self.navigation.agent_radius_m,
+                narrowest_door_m / 2.0
+            )));
         }
         Ok(())
     }
@@ -297,6 +310,22 @@ impl EpisodeWorld {
     }
 
     fn ask(&mut self, question: &str) -> String {
+        let question_chars = question.chars().count();
+        if question_chars > MAX_QUESTION_CHARS {
+            // Refused, not counted, and logged shortened, so that a runaway question cannot
+            // make the oracle's work or the records grow without bound.
+            let answer = format!(
+                "The question is too long ({question_chars} characters; at most {MAX_QUESTION_CHARS}); ask a shorter one."
+            );
+            let shortened: String = question.chars().take(MAX_QUESTION_CHARS).collect();
+            self.log.dialogue.push(DialogueTurn {
+                step_index: self.log.steps,
+                question: format!("{shortened}..."),
+                kind: None,
+                answer: answer.clone(),
+            });
+            return answer;
+        }
         let asked = self
             .log
             .dialogue
@@ -512,6 +541,32 @@ mod tests {
             world.step(&Action::Forward),
             Err(WorldError::Finished)
         ));
+    }
+
+    #[test]
+    fn an_agent_wider_than_the_doors_is_named() {
+        let mut config = WorldConfig::default();
+        config.navigation.agent_radius_m = 2.0;
+        let msg = config.validate().unwrap_err().to_string();
+        assert!(
+            msg.contains("agent_radius_m") && msg.contains("door"),
+            "{msg}"
+        );
+        WorldConfig::default().validate().unwrap();
+    }
+
+    #[test]
+    fn a_too_long_question_is_refused_and_not_counted() {
+        let episode = first_episode();
+        let mut world = EpisodeWorld::new(&episode, &WorldConfig::default()).unwrap();
+        world.reset();
+        let question = "Where is it? ".repeat(MAX_QUESTION_CHARS);
+        let outcome = world.step(&Action::Ask { question }).unwrap();
+        let answer = outcome.observation.answer.unwrap_or_default();
+        assert!(answer.contains("too long"), "{answer}");
+        let turn = world.log().dialogue.last().unwrap();
+        assert_eq!(turn.kind, None);
+        assert!(turn.question.chars().count() <= MAX_QUESTION_CHARS + 3);
     }
 
     #[test]

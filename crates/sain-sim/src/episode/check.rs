@@ -96,3 +96,70 @@ pub fn check_episode(
     }
     Ok(())
 }
+
+/// One episode of a set that cannot be run, and why.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeProblem {
+    /// 0-based index of the episode in its set.
+    pub index: usize,
+    /// Its id.
+    pub episode_id: String,
+    /// What is wrong (the field and the reason, or why its house cannot be built).
+    pub message: String,
+}
+
+impl std::fmt::Display for EpisodeProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "episode {} ({}): {}",
+            self.index, self.episode_id, self.message
+        )
+    }
+}
+
+/// A house and its navigator, or why they could not be built.
+type BuiltHouse = Result<(House, Navigator), String>;
+
+/// Checks every episode of a set against the world it names (each house is built once) and
+/// returns every problem found, in set order; empty when all fit. Only the house of the
+/// latest seed is kept in memory (episode sets list a house's episodes together).
+pub fn check_episode_set(
+    episodes: &[Episode],
+    generator: &crate::generator::GeneratorConfig,
+    navigation: &crate::navigation::NavigationConfig,
+) -> Vec<EpisodeProblem> {
+    let mut current: Option<(u64, BuiltHouse)> = None;
+    let mut problems = Vec::new();
+    for (index, episode) in episodes.iter().enumerate() {
+        if current
+            .as_ref()
+            .is_some_and(|(seed, _)| *seed != episode.house_seed)
+        {
+            current = None;
+        }
+        let (_, world) = current.get_or_insert_with(|| {
+            let built = (|| {
+                let house = crate::generator::generate_house(episode.house_seed, generator)
+                    .map_err(|e| format!("house {}: {e}", episode.house_seed))?;
+                let navigator = Navigator::new(&house, navigation.clone())
+                    .map_err(|e| format!("navigation in house {}: {e}", episode.house_seed))?;
+                Ok((house, navigator))
+            })();
+            (episode.house_seed, built)
+        });
+        let message = match world {
+            Err(message) => message.clone(),
+            Ok((house, navigator)) => match check_episode(episode, house, navigator) {
+                Ok(()) => continue,
+                Err(e) => e.to_string(),
+            },
+        };
+        problems.push(EpisodeProblem {
+            index,
+            episode_id: episode.episode_id.clone(),
+            message,
+        });
+    }
+    problems
+}

@@ -41,6 +41,76 @@ pub enum EpisodeFileError {
         /// The file.
         path: PathBuf,
     },
+    /// A line is longer than [`MAX_EPISODE_LINE_BYTES`] (not an episode file, or a runaway
+    /// field); reading stops there instead of growing without bound.
+    #[error("{path}:{line}: the line is longer than {max_bytes} bytes (MAX_EPISODE_LINE_BYTES); not an episode record")]
+    LineTooLong {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line number.
+        line: usize,
+        /// The bound.
+        max_bytes: usize,
+    },
+}
+
+/// The longest line an episode file may hold, bytes (a generated episode takes about 1 KB).
+pub const MAX_EPISODE_LINE_BYTES: usize = 1 << 20;
+
+/// The longest instruction an episode may give, characters (the benchmark's are one short
+/// sentence; a long one would slow every model call of the episode).
+pub const MAX_INSTRUCTION_CHARS: usize = 1000;
+
+/// The UTF-8 byte-order mark, accepted (and skipped) at the start of a file.
+const UTF8_BOM: &[u8] = b"\xEF\xBB\xBF";
+
+/// One line read by [`read_bounded_line`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoundedLine {
+    /// The input has ended (nothing was read).
+    End,
+    /// A line was read into the buffer (without its `\n`); `terminated` tells whether it
+    /// ended with a newline; `bytes_read` counts the newline too.
+    Line {
+        /// Whether a `\n` ended it.
+        terminated: bool,
+        /// Bytes consumed from the input.
+        bytes_read: usize,
+    },
+    /// The line is longer than the bound; the buffer holds its first `max_bytes + 1` bytes.
+    TooLong,
+}
+
+/// Reads one line of at most `max_bytes` bytes (newline excluded) into `buf` (cleared first),
+/// never buffering more than `max_bytes + 1` bytes, so that an endless input without newlines
+/// (a link to `/dev/zero`) fails fast. The shared bounded reader of every JSON Lines file.
+pub fn read_bounded_line<R: BufRead>(
+    reader: &mut R,
+    max_bytes: usize,
+    buf: &mut Vec<u8>,
+) -> std::io::Result<BoundedLine> {
+    buf.clear();
+    let limit = u64::try_from(max_bytes)
+        .unwrap_or(u64::MAX)
+        .saturating_add(1);
+    let n = reader.take(limit).read_until(b'\n', buf)?;
+    if n == 0 {
+        return Ok(BoundedLine::End);
+    }
+    if buf.last() == Some(&b'\n') {
+        buf.pop();
+        return Ok(BoundedLine::Line {
+            terminated: true,
+            bytes_read: n,
+        });
+    }
+    if buf.len() > max_bytes {
+        return Ok(BoundedLine::TooLong);
+    }
+    Ok(BoundedLine::Line {
+        terminated: false,
+        bytes_read: n,
+    })
 }
 
 impl EpisodeFileError {
@@ -65,20 +135,47 @@ pub fn read_episodes(path: &Path) -> Result<Vec<Episode>, EpisodeFileError> {
     let mut magic = [0u8; 2];
     let n = file.read(&mut magic).map_err(io_err)?;
     let file = File::open(path).map_err(io_err)?;
-    let reader: Box<dyn BufRead> = if n == 2 && magic == [0x1f, 0x8b] {
+    let mut reader: Box<dyn BufRead> = if n == 2 && magic == [0x1f, 0x8b] {
         Box::new(BufReader::new(MultiGzDecoder::new(file)))
     } else {
         Box::new(BufReader::new(file))
     };
     let mut episodes = Vec::new();
     let mut ids = std::collections::HashSet::new();
-    for (index, line) in reader.lines().enumerate() {
-        let line_no = index + 1;
-        let line = line.map_err(io_err)?;
+    let mut buf = Vec::new();
+    let mut line_no = 0usize;
+    loop {
+        line_no += 1;
+        match read_bounded_line(&mut reader, MAX_EPISODE_LINE_BYTES, &mut buf).map_err(io_err)? {
+            BoundedLine::End => break,
+            BoundedLine::TooLong => {
+                return Err(EpisodeFileError::LineTooLong {
+                    path: path.to_path_buf(),
+                    line: line_no,
+                    max_bytes: MAX_EPISODE_LINE_BYTES,
+                })
+            }
+            BoundedLine::Line { .. } => {}
+        }
+        let bytes = match buf.strip_prefix(UTF8_BOM) {
+            Some(rest) if line_no == 1 => rest,
+            _ => buf.as_slice(),
+        };
+        let line = std::str::from_utf8(bytes).map_err(|e| {
+            EpisodeFileError::invalid(
+                path,
+                line_no,
+                ".",
+                format!(
+                    "not UTF-8 text (invalid byte at column {}); episode files are UTF-8 JSON Lines",
+                    e.valid_up_to() + 1
+                ),
+            )
+        })?;
         if line.trim().is_empty() {
             continue;
         }
-        let episode = parse_line(path, line_no, &line)?;
+        let episode = parse_line(path, line_no, line)?;
         if !ids.insert(episode.episode_id.clone()) {
             return Err(EpisodeFileError::invalid(
                 path,
@@ -142,6 +239,15 @@ fn validate_values(e: &Episode) -> Result<(), (&'static str, String)> {
     if e.episode_id.trim().is_empty() {
         return Err(("episode_id", "must not be empty".into()));
     }
+    let instruction_chars = e.instruction.chars().count();
+    if instruction_chars > MAX_INSTRUCTION_CHARS {
+        return Err((
+            "instruction",
+            format!(
+                "{instruction_chars} characters is longer than MAX_INSTRUCTION_CHARS ({MAX_INSTRUCTION_CHARS})"
+            ),
+        ));
+    }
     if !e.start_position_m.iter().all(|v| v.is_finite()) {
         return Err(("start_position_m", "must be finite".into()));
     }
@@ -182,23 +288,28 @@ pub fn write_episodes(path: &Path, episodes: &[Episode]) -> Result<(), EpisodeFi
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(io_err)?;
     }
-    let file = File::create(path).map_err(io_err)?;
+    let file = BufWriter::new(File::create(path).map_err(io_err)?);
     let gz = path.extension().is_some_and(|e| e == "gz");
-    let mut out: Box<dyn Write> = if gz {
-        Box::new(GzEncoder::new(
-            BufWriter::new(file),
-            flate2::Compression::default(),
-        ))
+    // Every write, the gzip trailer and the final flush are checked (a full disk is an error,
+    // not a silently short file).
+    let mut file = if gz {
+        let mut encoder = GzEncoder::new(file, flate2::Compression::default());
+        write_lines(&mut encoder, episodes).map_err(io_err)?;
+        encoder.finish().map_err(io_err)?
     } else {
-        Box::new(BufWriter::new(file))
+        let mut file = file;
+        write_lines(&mut file, episodes).map_err(io_err)?;
+        file
     };
+    file.flush().map_err(io_err)
+}
+
+fn write_lines<W: Write>(out: &mut W, episodes: &[Episode]) -> std::io::Result<()> {
     for e in episodes {
-        let line = serde_json::to_string(e).map_err(|e| io_err(std::io::Error::other(e)))?;
-        out.write_all(line.as_bytes()).map_err(io_err)?;
-        out.write_all(b"\n").map_err(io_err)?;
+        let line = serde_json::to_string(e).map_err(std::io::Error::other)?;
+        out.write_all(line.as_bytes())?;
+        out.write_all(b"\n")?;
     }
-    out.flush().map_err(io_err)?;
-    drop(out);
     Ok(())
 }
 
@@ -292,6 +403,95 @@ mod tests {
         assert!(msg.contains("colour"), "{msg}");
 
         assert!(error_of("\n\n").contains("no episode"));
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_accepted() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = serde_json::to_string(&sample("a")).unwrap();
+        let p = dir.path().join("bom.jsonl");
+        std::fs::write(&p, [UTF8_BOM, good.as_bytes(), b"\n"].concat()).unwrap();
+        assert_eq!(read_episodes(&p).unwrap(), vec![sample("a")]);
+    }
+
+    #[test]
+    fn non_utf8_names_the_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = serde_json::to_string(&sample("a")).unwrap();
+        let p = dir.path().join("latin1.jsonl");
+        let mut bytes = format!("{good}\n").into_bytes();
+        bytes.extend_from_slice(b"{\"a\xE9\": 1}\n");
+        std::fs::write(&p, bytes).unwrap();
+        let msg = read_episodes(&p).unwrap_err().to_string();
+        assert!(
+            msg.contains("latin1.jsonl:2") && msg.contains("not UTF-8") && msg.contains("column 4"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn long_lines_and_instructions_are_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("long.jsonl");
+        std::fs::write(&p, vec![b' '; MAX_EPISODE_LINE_BYTES + 10]).unwrap();
+        let err = read_episodes(&p).unwrap_err();
+        assert!(
+            matches!(err, EpisodeFileError::LineTooLong { line: 1, .. }),
+            "{err}"
+        );
+        let mut e = sample("a");
+        e.instruction = "x".repeat(MAX_INSTRUCTION_CHARS + 1);
+        let msg = error_of(&serde_json::to_string(&e).unwrap());
+        assert!(
+            msg.contains("instruction") && msg.contains("MAX_INSTRUCTION_CHARS"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn the_bounded_reader_stops_at_the_bound() {
+        let mut input: &[u8] = b"ab\ncdef\ngh";
+        let mut buf = Vec::new();
+        let r = read_bounded_line(&mut input, 3, &mut buf).unwrap();
+        assert_eq!(
+            (r, buf.as_slice()),
+            (
+                BoundedLine::Line {
+                    terminated: true,
+                    bytes_read: 3
+                },
+                &b"ab"[..]
+            )
+        );
+        assert_eq!(
+            read_bounded_line(&mut input, 3, &mut buf).unwrap(),
+            BoundedLine::TooLong
+        );
+        let mut input: &[u8] = b"abc\nxy";
+        assert!(matches!(
+            read_bounded_line(&mut input, 3, &mut buf).unwrap(),
+            BoundedLine::Line {
+                terminated: true,
+                ..
+            }
+        ));
+        assert_eq!(
+            read_bounded_line(&mut input, 3, &mut buf).unwrap(),
+            BoundedLine::Line {
+                terminated: false,
+                bytes_read: 2
+            }
+        );
+        assert_eq!(
+            read_bounded_line(&mut input, 3, &mut buf).unwrap(),
+            BoundedLine::End
+        );
+        // An endless input without newlines ends at the bound.
+        let mut zeros = std::io::BufReader::new(std::io::repeat(0));
+        assert_eq!(
+            read_bounded_line(&mut zeros, 1000, &mut buf).unwrap(),
+            BoundedLine::TooLong
+        );
     }
 
     #[test]

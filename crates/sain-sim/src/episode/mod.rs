@@ -15,9 +15,12 @@ use serde::{Deserialize, Serialize};
 use crate::catalogue::Category;
 use crate::house::{House, ObjectId};
 
-pub use check::{check_episode, EpisodeInconsistency};
+pub use check::{check_episode, check_episode_set, EpisodeInconsistency, EpisodeProblem};
 pub use generate::{generate_episodes, EpisodeGeneratorConfig};
-pub use io::{read_episodes, write_episodes, EpisodeFileError};
+pub use io::{
+    read_bounded_line, read_episodes, write_episodes, BoundedLine, EpisodeFileError,
+    MAX_EPISODE_LINE_BYTES, MAX_INSTRUCTION_CHARS,
+};
 
 /// Version of the episode file schema written by this build.
 pub const EPISODE_SCHEMA_VERSION: u32 = 1;
