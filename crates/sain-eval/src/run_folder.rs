@@ -274,12 +274,20 @@ impl RunFolder {
     /// Writes `report.md`, `report.csv`, `report.json` and `budget_plot.png`; returns their
     /// paths.
     pub fn write_reports(&self, report: &Report) -> Result<Vec<PathBuf>, RunFolderError> {
+        // Each report is written beside and renamed over: a failed write (a full disk) leaves
+        // the previous report whole, never an empty one.
         let write = |name: &str, text: &str| -> Result<PathBuf, RunFolderError> {
             let path = self.dir.join(name);
-            std::fs::write(&path, text).map_err(|source| RunFolderError::Io {
+            let temp = self.dir.join(format!("{name}.tmp"));
+            let io = |source| RunFolderError::Io {
                 path: path.clone(),
                 source,
-            })?;
+            };
+            if let Err(e) = std::fs::write(&temp, text) {
+                let _ = std::fs::remove_file(&temp);
+                return Err(io(e));
+            }
+            std::fs::rename(&temp, &path).map_err(io)?;
             Ok(path)
         };
         let json = report
