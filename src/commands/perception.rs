@@ -164,7 +164,7 @@ pub fn stats(args: &StatsArgs, config: &SainConfig) -> Result<()> {
             .collect(),
         total: band_report("all".into(), all),
     };
-    print_report(&report);
+    print_report(&report)?;
     if let Some(path) = &args.out {
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             std::fs::create_dir_all(parent)
@@ -172,7 +172,7 @@ pub fn stats(args: &StatsArgs, config: &SainConfig) -> Result<()> {
         }
         std::fs::write(path, serde_json::to_string_pretty(&report)?)
             .with_context(|| format!("cannot write {}", path.display()))?;
-        println!("wrote {}", path.display());
+        outln!("wrote {}", path.display());
     }
     Ok(())
 }
@@ -181,12 +181,15 @@ fn ratio(x: Option<f64>) -> String {
     x.map_or("-".into(), |v| format!("{v:.3}"))
 }
 
-fn print_report(report: &StatsReport) {
-    println!(
+fn print_report(report: &StatsReport) -> Result<()> {
+    outln!(
         "built-in perception, seed {}: {} episodes, {} frames, {} detector queries",
-        report.seed, report.episodes, report.frames, report.detector_queries
+        report.seed,
+        report.episodes,
+        report.frames,
+        report.detector_queries
     );
-    println!(
+    outln!(
         "{:<8} {:>6} {:>6} {:>6} {:>9} {:>7} {:>7} {:>9} {:>8} {:>8} {:>10}",
         "band",
         "TP",
@@ -202,7 +205,7 @@ fn print_report(report: &StatsReport) {
     );
     for b in report.bands.iter().chain(std::iter::once(&report.total)) {
         let c = &b.counts;
-        println!(
+        outln!(
             "{:<8} {:>6} {:>6} {:>6} {:>9} {:>7} {:>7} {:>9} {:>8} {:>8} {:>10}",
             b.band,
             c.true_positives,
@@ -217,7 +220,8 @@ fn print_report(report: &StatsReport) {
             ratio(b.exact_copy_share)
         );
     }
-    println!("(distance: median depth of the instance's visible pixels; attrs: visual attributes (colour, material, shape, size, texture) stated plainly in descriptions of true detections, missing: left out or hedged; room acc: stated rooms naming the object's room type; exact copy: share of descriptions stating all five visual attributes exactly as annotated)");
+    outln!("(distance: median depth of the instance's visible pixels; attrs: visual attributes (colour, material, shape, size, texture) stated plainly in descriptions of true detections, missing: left out or hedged; room acc: stated rooms naming the object's room type; exact copy: share of descriptions stating all five visual attributes exactly as annotated)");
+    Ok(())
 }
 
 #[cfg(test)]
