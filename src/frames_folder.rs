@@ -228,8 +228,11 @@ impl FramesFolder {
     /// Reads frame `index`; errors name the file at fault.
     pub fn read(&self, index: u32) -> Result<Frame> {
         let (npy_path, png_path, json_path) = frame_paths(&self.dir, index);
-        let text = fs::read_to_string(&json_path)
-            .with_context(|| format!("reading {}", json_path.display()))?;
+        let text = crate::config::read_bounded_text(
+            &json_path,
+            MAX_FRAME_META_BYTES,
+            "MAX_FRAME_META_BYTES",
+        )?;
         let meta: FrameMeta = serde_json::from_str(&text)
             .with_context(|| format!("parsing {}", json_path.display()))?;
         meta.odom_from_camera()
@@ -306,7 +309,13 @@ pub fn f32_bytes(values: &[f32]) -> Vec<u8> {
 
 /// A minimal reader and writer of NumPy's `.npy` format (version 1.0 and 2.0 headers, C
 /// order), enough for images and grids.
+/// The largest frame metadata file (pose and intrinsics JSON) read, bytes.
+pub const MAX_FRAME_META_BYTES: u64 = 1 << 20;
+
 pub mod npy {
+    /// The largest depth `.npy` read, bytes (a 4096 x 4096 float32 image is 64 MiB).
+    pub const MAX_NPY_BYTES: u64 = 80 << 20;
+
     use std::fs;
     use std::path::Path;
 
@@ -431,7 +440,7 @@ pub mod npy {
 
     /// Reads a float32 array (`<f4`, C order); returns its shape and values.
     pub fn read_f32(path: &Path) -> Result<(Vec<usize>, Vec<f32>)> {
-        let bytes = fs::read(path).with_context(|| format!("reading {}", path.display()))?;
+        let bytes = crate::config::read_bounded_bytes(path, MAX_NPY_BYTES, "MAX_NPY_BYTES")?;
         decode_f32(&bytes).with_context(|| format!("in {}", path.display()))
     }
 
@@ -486,6 +495,16 @@ mod tests {
             .contains("<f4"));
         assert!(npy::decode_f32(&bytes[..bytes.len() - 1]).is_err());
         assert!(npy::encode(&[2, 2], npy::Dtype::F32, &[0; 4]).is_err());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_depth_file_linked_to_dev_zero_fails_fast_naming_the_bound() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("depth.npy");
+        std::os::unix::fs::symlink("/dev/zero", &path).unwrap();
+        let error = npy::read_f32(&path).unwrap_err().to_string();
+        assert!(error.contains("MAX_NPY_BYTES"), "{error}");
     }
 
     #[test]

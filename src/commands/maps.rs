@@ -129,7 +129,11 @@ pub fn run(args: &MapsArgs) -> Result<()> {
     }
     let scores: Option<Vec<f32>> = match &args.scores {
         Some(p) => {
-            let text = fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            let text = crate::config::read_bounded_text(
+                p,
+                crate::frames_folder::MAX_FRAME_META_BYTES,
+                "MAX_FRAME_META_BYTES",
+            )?;
             let v: Vec<f32> = serde_json::from_str(&text).with_context(|| {
                 format!("parsing {} (expected a JSON array of numbers)", p.display())
             })?;

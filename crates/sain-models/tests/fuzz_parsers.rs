@@ -2,8 +2,8 @@
 //! the built-in answer parser (`answer_to_facts`) and the HTTP response parsers. Each must
 //! return a value or a typed error, never panic, within a bounded number of cases.
 //!
-//! The answer parser's inputs are kept to a few KB: larger ones are the subject of its own
-//! benchmark (its running time on large answers is measured there).
+//! The answer parser is linear in the answer's length (its benchmark measures it), so it is
+//! also fed answers of up to about a megabyte here.
 
 use proptest::prelude::*;
 use sain_models::http::detectors::{decode_sam_mask, parse_grounding_dino};
@@ -111,5 +111,20 @@ proptest! {
     fn logprob_tokens_never_panic(token in "\\PC{0,64}") {
         let _ = classify_answer_token(&token);
         let _ = normalise_answer_token(&token);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 8, ..ProptestConfig::default() })]
+
+    #[test]
+    fn the_answer_parser_never_panics_on_answers_up_to_a_megabyte(
+        piece in texty(8),
+        copies in 1usize..400,
+    ) {
+        let answer = piece.repeat(copies);
+        let language = BuiltinLanguage::new();
+        let request = AnswerToFactsRequest { answer, question: None, category: None };
+        let _ = language.answer_to_facts(&request);
     }
 }

@@ -38,5 +38,7 @@ pub use budget::{QuestionBudget, QuestionLedger};
 pub use config::{AgentConfig, ConfigError, Policy, VerifierKind};
 pub use dialogue::QuestionMarker;
 pub use presets::{find_preset, preset_config, Preset, UnknownPreset, PRESETS};
-pub use sain_agent::{AgentError, AgentMaps, AgentStep, SainAgent};
+pub use sain_agent::{
+    AgentError, AgentMaps, AgentStep, SainAgent, MAX_ANSWER_CHARS, MAX_INSTRUCTION_CHARS,
+};
 pub use trace::{Phase, StepTrace};

@@ -51,6 +51,47 @@ pub enum AgentError {
     /// `step` was called before `reset`.
     #[error("step called before reset")]
     NotReset,
+    /// An instruction or an answer is longer than the agent reads.
+    #[error("{what} is {chars} characters, more than {limit_name} ({max})")]
+    TextTooLong {
+        /// Which text ("the instruction", "the answer at step 12").
+        what: String,
+        /// Its length, characters.
+        chars: usize,
+        /// The bound's name.
+        limit_name: &'static str,
+        /// The bound, characters.
+        max: usize,
+    },
+}
+
+/// Longest instruction the agent reads, characters (an instruction names one category).
+pub const MAX_INSTRUCTION_CHARS: usize = 1_000;
+
+/// Longest answer the agent reads, characters (an oracle's answer is a sentence or two).
+pub const MAX_ANSWER_CHARS: usize = 10_000;
+
+/// Fails with [`AgentError::TextTooLong`] when `text` has more than `max` characters.
+fn check_length(
+    text: &str,
+    max: usize,
+    limit_name: &'static str,
+    what: impl FnOnce() -> String,
+) -> Result<(), AgentError> {
+    // Bytes bound characters from above: only long texts need counting.
+    if text.len() <= max {
+        return Ok(());
+    }
+    let chars = text.chars().count();
+    if chars <= max {
+        return Ok(());
+    }
+    Err(AgentError::TextTooLong {
+        what: what(),
+        chars,
+        limit_name,
+        max,
+    })
 }
 
 /// One step's output.
@@ -147,6 +188,12 @@ impl SainAgent {
 
     /// Starts an episode: `instruction` names the target category ("Search for the chair.").
     pub fn reset(&mut self, instruction: &str) -> Result<(), AgentError> {
+        check_length(
+            instruction,
+            MAX_INSTRUCTION_CHARS,
+            "MAX_INSTRUCTION_CHARS",
+            || "the instruction".to_string(),
+        )?;
         let c = &self.config;
         let obstacles = ObstacleMap::new(c.maps.obstacle).map_err(|source| AgentError::Map {
             step_index: 0,
@@ -239,6 +286,11 @@ impl SainAgent {
 
     /// One step: integrates the observation (and an answer), then returns an action.
     pub fn step(&mut self, obs: &Observation) -> Result<AgentStep, AgentError> {
+        if let Some(answer) = &obs.answer {
+            check_length(answer, MAX_ANSWER_CHARS, "MAX_ANSWER_CHARS", || {
+                format!("the answer at step {}", obs.step_index)
+            })?;
+        }
         let config = &self.config;
         let models = &self.models;
         let ep = self.episode.as_mut().ok_or(AgentError::NotReset)?;
