@@ -1,35 +1,7 @@
 //! End-to-end tests of `sain eval` with the `expert` reference runner (fast and deterministic).
 
-use std::path::{Path, PathBuf};
-
 mod common;
-use common::{sain, text};
-use sain_eval::records::{read_records, EpisodeRecord};
-use sain_sim::episode::{generate_episodes, write_episodes, EpisodeGeneratorConfig};
-
-/// Writes a small episode file (`count` episodes in one house) and returns its path.
-fn episode_file(dir: &Path, count: usize) -> PathBuf {
-    let config = EpisodeGeneratorConfig {
-        episodes_per_house: count,
-        ..EpisodeGeneratorConfig::default()
-    };
-    let episodes = generate_episodes(count, 5, &config).unwrap();
-    let path = dir.join("episodes.jsonl");
-    write_episodes(&path, &episodes).unwrap();
-    path
-}
-
-/// The records of a run folder, sorted by key, without wall times.
-fn results(folder: &Path) -> Vec<EpisodeRecord> {
-    let scan = read_records(&folder.join("records.jsonl")).unwrap();
-    assert!(scan.damaged_tail.is_none());
-    let mut records = scan.records;
-    for r in &mut records {
-        r.wall_ms = 0;
-    }
-    records.sort_by_key(EpisodeRecord::key);
-    records
-}
+use common::{episode_file, results, sain, text};
 
 fn eval(args: &[&str]) -> std::process::Output {
     let mut all = vec!["eval"];

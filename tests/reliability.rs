@@ -1,41 +1,13 @@
 //! End-to-end reliability tests of the `sain` binary: run-folder locking, resume after kills
 //! at random points, errors that name the real cause, failed writes, up-front episode checks.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
 mod common;
-use common::{sain, text};
-use sain_eval::records::{read_records, EpisodeRecord};
-use sain_sim::episode::{generate_episodes, write_episodes, Episode, EpisodeGeneratorConfig};
-
-/// `count` episodes in one house.
-fn episodes(count: usize) -> Vec<Episode> {
-    let config = EpisodeGeneratorConfig {
-        episodes_per_house: count,
-        ..EpisodeGeneratorConfig::default()
-    };
-    generate_episodes(count, 5, &config).unwrap()
-}
-
-fn episode_file(dir: &Path, count: usize) -> PathBuf {
-    let path = dir.join("episodes.jsonl");
-    write_episodes(&path, &episodes(count)).unwrap();
-    path
-}
-
-/// The records of a run folder, sorted by key, without wall times.
-fn results(folder: &Path) -> Vec<EpisodeRecord> {
-    let scan = read_records(&folder.join("records.jsonl")).unwrap();
-    assert!(scan.damaged_tail.is_none());
-    let mut records = scan.records;
-    for r in &mut records {
-        r.wall_ms = 0;
-    }
-    records.sort_by_key(EpisodeRecord::key);
-    records
-}
+use common::{episode_file, episodes, results, sain, text};
+use sain_sim::episode::write_episodes;
 
 fn eval_command(args: &[&str]) -> Command {
     let mut command = Command::new(env!("CARGO_BIN_EXE_sain"));

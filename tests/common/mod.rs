@@ -1,6 +1,11 @@
-//! Helpers shared by the end-to-end tests of the `sain` binary.
+//! Helpers shared by the end-to-end tests of the `sain` binary (each test file uses some).
+#![allow(dead_code)]
 
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+use sain_eval::records::{read_records, EpisodeRecord};
+use sain_sim::episode::{generate_episodes, write_episodes, Episode, EpisodeGeneratorConfig};
 
 /// Runs the `sain` binary with `args`.
 pub fn sain(args: &[&str]) -> Output {
@@ -17,4 +22,32 @@ pub fn text(out: &Output) -> String {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     )
+}
+
+/// `count` seeded episodes in one house.
+pub fn episodes(count: usize) -> Vec<Episode> {
+    let config = EpisodeGeneratorConfig {
+        episodes_per_house: count,
+        ..EpisodeGeneratorConfig::default()
+    };
+    generate_episodes(count, 5, &config).unwrap()
+}
+
+/// Writes a small episode file (`count` episodes in one house) and returns its path.
+pub fn episode_file(dir: &Path, count: usize) -> PathBuf {
+    let path = dir.join("episodes.jsonl");
+    write_episodes(&path, &episodes(count)).unwrap();
+    path
+}
+
+/// The records of a run folder, sorted by key, without wall times.
+pub fn results(folder: &Path) -> Vec<EpisodeRecord> {
+    let scan = read_records(&folder.join("records.jsonl")).unwrap();
+    assert!(scan.damaged_tail.is_none());
+    let mut records = scan.records;
+    for r in &mut records {
+        r.wall_ms = 0;
+    }
+    records.sort_by_key(EpisodeRecord::key);
+    records
 }
