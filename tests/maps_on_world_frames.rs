@@ -357,9 +357,11 @@ fn check(run: &Run) {
         regions >= entered.saturating_sub(1).max(1) && regions <= 2 * looked_into + 3,
         "{id}: {regions} regions for {entered} rooms entered"
     );
-    // Distinct region peaks mostly lie in distinct house rooms.
+    // Distinct region peaks mostly lie in distinct house rooms. Furniture standing in the
+    // open (the clutter pass, objects hiding part of a goal) splits a room's free space, so
+    // the watershed may cut a furnished room into two or three regions.
     assert!(
-        seen_rooms.len() * 2 >= regions,
+        seen_rooms.len() * 3 >= regions,
         "{id}: {} rooms, {regions} regions",
         seen_rooms.len()
     );

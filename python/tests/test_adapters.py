@@ -2,10 +2,11 @@
 same episodes run natively.
 
 The observation dicts are habitat's (uint8 RGB, float32 depth normalised over the sensor
-range, GPS ``[forward, right]``, compass), with one deviation in the equality tests: GPS and
-compass are float64, not habitat's float32. Rounding the pose to float32 (about 1e-6 m)
-flips a near-tie in the planner now and then, and the trajectories part (3 of 8 runs here);
-``test_float32_pose_runs_whole_episodes`` drives the adapters with float32 too.
+range, GPS ``[forward, right]``, compass). The equality tests run twice: with habitat's
+float32 GPS and compass against a native run whose world reports the odometry at float32 too
+(``odometry_precision = "float32"``), and with float64 against the default native run.
+Rounding the pose (about 1e-6 m) flips a near-tie in the planner now and then, so a float32
+adapter run is compared with the float32 native run, not the float64 one.
 """
 
 import numpy as np
@@ -41,13 +42,17 @@ def test_habitat_formats_round_trip(episodes):
     np.testing.assert_allclose(back["odom_pose"], observation["odom_pose"], atol=1e-6)
 
 
-def test_iign_adapter_equals_the_native_run(episodes):
+POSE_PRECISIONS = [(np.float32, "float32"), (np.float64, "float64")]
+
+
+@pytest.mark.parametrize("pose_dtype,precision", POSE_PRECISIONS)
+def test_iign_adapter_equals_the_native_run(episodes, pose_dtype, precision):
     asked = 0
     for episode in episodes:
         env = sain_nav.Env(episode, IIGN_WORLD)
         agent = SainDialogAgent(agent_factory=lambda: env.agent("sain-d"), camera=IIGN_CAMERA)
-        result = run_iign_evaluator(agent, env, IIGN_CAMERA)
-        native = sain_nav.run_native(episode, "sain-d", IIGN_WORLD)
+        result = run_iign_evaluator(agent, env, IIGN_CAMERA, pose_dtype=pose_dtype)
+        native = sain_nav.run_native(episode, "sain-d", {**IIGN_WORLD, "odometry_precision": precision})
         assert result["log"] == native["log"], episode.episode_id
         assert result["metrics"] == native["metrics"]
         assert result["actions"].count(6) == len(native["log"]["dialogue"])
@@ -92,7 +97,8 @@ def test_iign_adapter_refuses_a_missing_answer(episodes):
         agent.step(obs, env, info={"step": 0})
 
 
-def test_habitat_adapter_equals_the_native_run(episodes):
+@pytest.mark.parametrize("pose_dtype,precision", POSE_PRECISIONS)
+def test_habitat_adapter_equals_the_native_run(episodes, pose_dtype, precision):
     asked = 0
     for episode in episodes[:2]:
         env = sain_nav.Env(episode, OBJECTNAV_WORLD)
@@ -102,8 +108,8 @@ def test_habitat_adapter_equals_the_native_run(episodes):
             categories=["bed", episode.target_category],
             camera=OBJECTNAV_CAMERA,
         )
-        result = run_habitat_benchmark(agent, env, OBJECTNAV_CAMERA, goal_index=1)
-        native = sain_nav.run_native(episode, "sain-d", OBJECTNAV_WORLD)
+        result = run_habitat_benchmark(agent, env, OBJECTNAV_CAMERA, goal_index=1, pose_dtype=pose_dtype)
+        native = sain_nav.run_native(episode, "sain-d", {**OBJECTNAV_WORLD, "odometry_precision": precision})
         assert result["log"] == native["log"], episode.episode_id
         assert result["metrics"] == native["metrics"]
         assert [q for q, _ in agent.dialogue] == [t["question"] for t in native["log"]["dialogue"]]

@@ -8,10 +8,12 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use clap::Args;
 
+use glam::DVec2;
 use sain_eval::eval_set::EvalSet;
 use sain_sim::episode::{read_episodes, Episode};
 use sain_sim::generator::{generate_house, GeneratorConfig};
 use sain_sim::house::{Annotation, House};
+use sain_sim::viewpoints::{object_hidden_share, ViewPointConfig};
 
 /// Arguments of `sain episode-stats`.
 #[derive(Debug, Args)]
@@ -92,6 +94,10 @@ pub fn run(args: &EpisodeStatsArgs) -> Result<()> {
             per_episode(&episodes, &houses, closest_distractor_difference),
         ),
         (
+            "target hidden from its view points, %",
+            per_episode(&episodes, &houses, |h, e| 100.0 * hidden_share(h, e)),
+        ),
+        (
             "start distance (geodesic), m",
             episodes.iter().map(|e| e.start_distance_m).collect(),
         ),
@@ -119,6 +125,24 @@ fn per_episode(
         .iter()
         .filter_map(|e| houses.get(&e.house_seed).map(|h| f(h, e)))
         .collect()
+}
+
+/// Mean over the episode's view points of the share of the target's sample points that other
+/// objects or walls hide (see [`object_hidden_share`]).
+fn hidden_share(house: &House, episode: &Episode) -> f64 {
+    let Some(target) = house.object(episode.target()) else {
+        return f64::NAN;
+    };
+    let height = ViewPointConfig::default().sensor_height_m;
+    let shares: Vec<f64> = episode
+        .view_points_m
+        .iter()
+        .map(|&[x, y]| object_hidden_share(house, target, DVec2::new(x, y), height))
+        .collect();
+    if shares.is_empty() {
+        return f64::NAN;
+    }
+    shares.iter().sum::<f64>() / shares.len() as f64
 }
 
 /// Of colour, material, texture, shape, size and room type: how many differ between the

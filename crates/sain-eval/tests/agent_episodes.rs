@@ -18,6 +18,8 @@ fn simple_world() -> (WorldConfig, EpisodeGeneratorConfig) {
     let mut world = WorldConfig::default();
     world.generator.min_rooms = 3;
     world.generator.max_rooms = 4;
+    // Simple: no goal stands partly hidden behind other furniture.
+    world.generator.partly_hidden_probability = 0.0;
     let episodes = EpisodeGeneratorConfig {
         generator: world.generator.clone(),
         ..Default::default()

@@ -83,6 +83,23 @@ pub fn object_visible_from(
         .any(|&target| segment_is_clear(house, eye, target, Some(object.id)))
 }
 
+/// Share of `object`'s sample points ([`object_sample_points`]) that something else (other
+/// objects, walls) hides from a sensor at `sensor_height_m` above `p_m`, in `[0, 1]`.
+pub fn object_hidden_share(
+    house: &House,
+    object: &Object,
+    p_m: DVec2,
+    sensor_height_m: f64,
+) -> f64 {
+    let eye = p_m.extend(sensor_height_m);
+    let points = object_sample_points(object);
+    let hidden = points
+        .iter()
+        .filter(|&&target| !segment_is_clear(house, eye, target, Some(object.id)))
+        .count();
+    hidden as f64 / points.len() as f64
+}
+
 /// The view points of `object`, in a deterministic order (see the module docs). Empty when
 /// no navigable point near the object sees it. Errors for an unknown object or a bad
 /// configuration.

@@ -37,6 +37,36 @@ pub struct WorldConfig {
     /// Cap on question/answer pairs per episode (`None`: unlimited; the public evaluator
     /// uses 5). Questions past the cap are answered with a refusal and not counted.
     pub max_questions: Option<u32>,
+    /// Precision of the odometry pose in observations.
+    pub odometry_precision: OdometryPrecision,
+}
+
+/// Precision of the odometry pose (x, y, yaw) the world reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OdometryPrecision {
+    /// Full double precision.
+    #[default]
+    Float64,
+    /// Each of x, y and yaw rounded to the nearest `f32`, as habitat's GPS and compass
+    /// sensors report them (so that a native run matches one through the habitat adapters).
+    Float32,
+}
+
+impl OdometryPrecision {
+    /// `pose` at this precision.
+    pub fn apply(self, pose: Pose2) -> Pose2 {
+        match self {
+            Self::Float64 => pose,
+            Self::Float32 => {
+                let round = |v: f64| f64::from(v as f32);
+                Pose2::new(
+                    DVec2::new(round(pose.position_m.x), round(pose.position_m.y)),
+                    round(pose.yaw_rad),
+                )
+            }
+        }
+    }
 }
 
 /// The longest question the oracle answers, characters (MAX_QUESTION_CHARS); a longer one is
@@ -52,6 +82,7 @@ impl Default for WorldConfig {
             generator: GeneratorConfig::default(),
             max_steps: 500,
             max_questions: None,
+            odometry_precision: OdometryPrecision::Float64,
         }
     }
 }
@@ -364,7 +395,10 @@ impl EpisodeWorld {
 
     fn observation(&self, answer: Option<String>) -> Observation {
         let start = self.episode.start_pose();
-        let odom_pose = start.relative(&self.pose);
+        let odom_pose = self
+            .config
+            .odometry_precision
+            .apply(start.relative(&self.pose));
         Observation {
             rgb: self.frame.rgb.clone(),
             depth_m: self.frame.depth_m.clone(),

@@ -161,13 +161,13 @@ fn make_target<R: Rng>(
 }
 
 /// Chooses between `min_target_categories` and `max_target_categories` target categories
-/// (favouring those already present) and makes each a proper target. `false` when fewer than
-/// the minimum succeed.
+/// (favouring those already present) and makes each a proper target. Returns the target
+/// categories, or `None` when fewer than the minimum succeed.
 pub(super) fn ensure_targets<R: Rng>(
     rng: &mut R,
     f: &mut Furnisher,
     config: &GeneratorConfig,
-) -> bool {
+) -> Option<Vec<Category>> {
     let wanted = rng.random_range(config.min_target_categories..=config.max_target_categories);
     let mut remaining: Vec<Category> = CANDIDATES
         .iter()
@@ -178,8 +178,8 @@ pub(super) fn ensure_targets<R: Rng>(
                     .any(|r| f.room_type(r).and_then(|t| extra_item(c, t)).is_some())
         })
         .collect();
-    let mut done = 0;
-    while done < wanted && !remaining.is_empty() {
+    let mut done = Vec::new();
+    while done.len() < wanted && !remaining.is_empty() {
         let weights: Vec<f64> = remaining
             .iter()
             .map(|&c| match instances(f, c).len() {
@@ -207,10 +207,48 @@ pub(super) fn ensure_targets<R: Rng>(
             wanted_instances,
             config.near_duplicate_probability,
         ) {
-            done += 1;
+            done.push(category);
         }
     }
-    done >= config.min_target_categories
+    (done.len() >= config.min_target_categories).then_some(done)
+}
+
+/// Categories that may stand in front of a target to hide part of it.
+const OCCLUDERS: [Category; 5] = [
+    Category::Plant,
+    Category::Stool,
+    Category::Armchair,
+    Category::Chair,
+    Category::Lamp,
+];
+
+/// Hides part of some possible goals: each floor instance of a category that may be a
+/// target ([`CANDIDATES`] with at least two instances) gets, with probability
+/// `partly_hidden_probability`, an object standing in front of it (see
+/// [`Furnisher::hide_partly`]). Occluders are never of a category in `targets`, so the
+/// instances of those and their distinctness stay as [`ensure_targets`] left them.
+pub(super) fn hide_some_targets<R: Rng>(
+    rng: &mut R,
+    f: &mut Furnisher,
+    targets: &[Category],
+    partly_hidden_probability: f64,
+) {
+    let occluders: Vec<Category> = OCCLUDERS
+        .iter()
+        .copied()
+        .filter(|c| !targets.contains(c))
+        .collect();
+    let ids: Vec<usize> = CANDIDATES
+        .iter()
+        .map(|&c| instances(f, c))
+        .filter(|ids| ids.len() >= 2)
+        .flatten()
+        .collect();
+    for i in ids {
+        if rng.random_bool(partly_hidden_probability) {
+            f.hide_partly(rng, i, &occluders);
+        }
+    }
 }
 
 #[cfg(test)]

@@ -106,6 +106,11 @@ const ATTEMPTS: usize = 14;
 const APPROACH_M: f64 = 0.8;
 /// Share of the free floor that must be reachable from the doorways.
 const MIN_REACHED_SHARE: f64 = 0.8;
+/// Placement attempts for an object standing in front of a target to hide part of it.
+const OCCLUDER_ATTEMPTS: usize = 24;
+/// Gap between a target's front and an object placed to hide part of it, `[min, max]`,
+/// metres.
+const OCCLUDER_GAP_M: [f64; 2] = [0.1, 0.6];
 
 /// Furnishes the rooms of one layout.
 #[derive(Debug, Clone)]
@@ -301,17 +306,96 @@ impl Furnisher {
                     .and_then(|frame| self.check_floor(room, group, frame))
             };
             if let Some((planned, grid)) = placed {
-                let first = self.objects.len();
-                if let Some(room) = self.rooms.get_mut(index) {
-                    if let Some(grid) = grid {
-                        room.grid = grid;
-                    }
-                    room.objects.extend(first..first + planned.len());
+                self.commit(index, planned, grid);
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Adds placed objects to room `index`, with the room's updated occupancy grid.
+    fn commit(&mut self, index: usize, planned: Vec<Planned>, grid: Option<Grid>) {
+        let first = self.objects.len();
+        if let Some(room) = self.rooms.get_mut(index) {
+            if let Some(grid) = grid {
+                room.grid = grid;
+            }
+            room.objects.extend(first..first + planned.len());
+        }
+        self.objects.extend(planned.into_iter().map(|mut p| {
+            p.room = index;
+            p
+        }));
+    }
+
+    /// Tries to stand one object of `occluders` in front of the floor object `index`, its
+    /// back to it, 0.1-0.6 m from its front (or another side) and off-centre along it, or on
+    /// the way from it to the middle of the room, so that it hides part of the object from the room (the object stays approachable: the usual traversal check
+    /// applies). The new object is "in front of" it. `true` when one was placed.
+    pub(super) fn hide_partly<R: Rng>(
+        &mut self,
+        rng: &mut R,
+        index: usize,
+        occluders: &[Category],
+    ) -> bool {
+        let Some(target) = self.objects.get(index) else {
+            return false;
+        };
+        if target.mounted_on.is_some() || occluders.is_empty() {
+            return false;
+        }
+        let (room_index, facing, bounds, category) =
+            (target.room, target.facing, target.bounds, target.category);
+        let room_type = self.room_type(room_index);
+        for attempt in 0..OCCLUDER_ATTEMPTS {
+            let Some(&occluder) = occluders.get(rng.random_range(0..occluders.len())) else {
+                return false;
+            };
+            let mut group = build_group(rng, Item::Single(occluder, Style::Middle), room_type);
+            if group.style == Style::Mounted {
+                continue;
+            }
+            if let Some(m) = group.members.first_mut() {
+                m.relation = Relation::InFrontOf(category);
+            }
+            let Some(room) = self.rooms.get(room_index) else {
+                return false;
+            };
+            let gap = rng.random_range(OCCLUDER_GAP_M[0]..=OCCLUDER_GAP_M[1]);
+            let frame = if attempt % 3 != 2 {
+                // Before its front (or, when that is taken, another side), off-centre.
+                let facing = if attempt < 3 {
+                    facing
+                } else {
+                    Dir::ALL[rng.random_range(0..4)]
+                };
+                let (lo, hi) = along_range(&bounds, facing);
+                let along = rng.random_range(lo..=hi.max(lo));
+                let front = facing.side_of(&bounds) + facing.vec().dot(DVec2::ONE) * gap;
+                let origin = if facing.is_x() {
+                    DVec2::new(front, along)
+                } else {
+                    DVec2::new(along, front)
+                };
+                Frame { origin, facing }
+            } else {
+                // Between it and the middle of the room, where most views come from.
+                let towards = room.inner.centre() - bounds.centre();
+                let Some(unit) = towards.try_normalize() else {
+                    continue;
+                };
+                let facing = Dir::ALL
+                    .into_iter()
+                    .max_by(|a, b| a.vec().dot(unit).total_cmp(&b.vec().dot(unit)))
+                    .unwrap_or(facing);
+                let reach = (bounds.size().max_element() / 2.0 + gap).min(towards.length());
+                Frame {
+                    origin: bounds.centre() + unit * reach,
+                    facing,
                 }
-                self.objects.extend(planned.into_iter().map(|mut p| {
-                    p.room = index;
-                    p
-                }));
+            };
+            if let Some((planned, grid)) = self.check_floor(room, &group, frame) {
+                self.commit(room_index, planned, grid);
                 return true;
             }
         }

@@ -254,9 +254,11 @@ pub(super) fn draw_layout<R: Rng>(rng: &mut R, config: &GeneratorConfig) -> Opti
         })
         .collect();
     let total_m2: f64 = items.iter().map(|(_, w)| w).sum();
-    // Houses with a corridor are longer: rooms line both sides of it.
+    // Houses with a corridor are longer: rooms line both sides of it. Large houses get the
+    // longest corridors (single-storey homes of 15-24 rooms run 25-40 m along one axis).
     let aspect = if hallway {
-        rng.random_range(1.3..2.8)
+        let stretch = (count as f64 - 5.0).max(0.0) / 19.0;
+        rng.random_range(1.3..2.8 + 3.0 * stretch)
     } else {
         rng.random_range(1.0..1.8)
     };
@@ -459,6 +461,14 @@ mod tests {
             assert!(types.contains(&RoomType::LivingRoom) && types.contains(&RoomType::Kitchen));
         }
         assert!(hallways > 20, "hallways are too rare: {hallways}");
+        let longest = layouts(200)
+            .iter()
+            .map(|l| l.bounds.size().max_element())
+            .fold(0.0, f64::max);
+        assert!(
+            longest > 30.0,
+            "the largest houses are only {longest} m long"
+        );
     }
 
     #[test]

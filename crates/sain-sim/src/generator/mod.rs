@@ -97,6 +97,11 @@ pub struct GeneratorConfig {
     /// material, texture) of an earlier instance, so that it differs from it only in shape,
     /// size, room or one re-drawn colour.
     pub near_duplicate_probability: f64,
+    /// Chance that an instance of a target category standing on the floor gets a plant,
+    /// stool, chair, armchair or lamp in front of it that hides part of it (chosen: HM3D
+    /// rooms are furnished densely enough that goals are often seen past other furniture;
+    /// no published rate exists for the benchmark's goals).
+    pub partly_hidden_probability: f64,
 }
 
 impl Default for GeneratorConfig {
@@ -124,6 +129,7 @@ impl Default for GeneratorConfig {
             open_plan_probability: 0.5,
             clutter_passes: 1,
             near_duplicate_probability: 0.6,
+            partly_hidden_probability: 0.4,
         }
     }
 }
@@ -253,6 +259,12 @@ impl GeneratorConfig {
             0.0,
             1.0,
         )?;
+        check_range(
+            "partly_hidden_probability",
+            self.partly_hidden_probability,
+            0.0,
+            1.0,
+        )?;
         if self.max_target_categories > 8 {
             return Err(invalid("max_target_categories", "must be at most 8"));
         }
@@ -289,9 +301,15 @@ pub fn generate_house(seed: u64, config: &GeneratorConfig) -> Result<House, Gene
         };
         let mut furnisher = furnish::Furnisher::new(&layout, &doorways, config);
         furnisher.furnish_rooms(&mut rng, config.clutter_passes);
-        if !distractors::ensure_targets(&mut rng, &mut furnisher, config) {
+        let Some(targets) = distractors::ensure_targets(&mut rng, &mut furnisher, config) else {
             continue;
-        }
+        };
+        distractors::hide_some_targets(
+            &mut rng,
+            &mut furnisher,
+            &targets,
+            config.partly_hidden_probability,
+        );
         let mut builder = HouseBuilder::new(
             seed,
             layout.bounds,
@@ -574,6 +592,45 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn some_targets_stand_partly_hidden_behind_furniture() {
+        // Floor instances of target categories with an object "in front of" them within 0.7 m.
+        let count = |probability: f64| {
+            let config = GeneratorConfig {
+                partly_hidden_probability: probability,
+                ..GeneratorConfig::default()
+            };
+            let (mut floor_targets, mut hidden) = (0, 0);
+            for seed in 0..6 {
+                let h = generate_house(seed, &config).unwrap();
+                for c in target_categories(&h) {
+                    let words = format!("in front of the {c}");
+                    for o in h.objects_of(c).filter(|o| o.bbox_min_m.z < 0.5) {
+                        floor_targets += 1;
+                        let near = o.footprint_bounds().expanded(0.7);
+                        if h.objects.iter().any(|x| {
+                            x.annotation.placement == words && x.footprint_bounds().overlaps(&near)
+                        }) {
+                            hidden += 1;
+                        }
+                    }
+                }
+            }
+            (floor_targets, hidden)
+        };
+        let (all, hidden_all) = count(1.0);
+        let (_, hidden_none) = count(0.0);
+        assert!(all > 20, "too few floor targets: {all}");
+        assert!(
+            hidden_all * 3 > all,
+            "only {hidden_all} of {all} floor targets got an object in front"
+        );
+        assert!(
+            hidden_none * 3 < hidden_all,
+            "without the pass {hidden_none}, with it {hidden_all}"
+        );
     }
 
     #[test]
