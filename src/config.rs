@@ -3,6 +3,7 @@
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
+use sain_core::agent::AgentConfig;
 use sain_sim::episode::EpisodeGeneratorConfig;
 use sain_sim::world::WorldConfig;
 use serde::{Deserialize, Serialize};
@@ -15,8 +16,12 @@ pub struct SainConfig {
     pub world: WorldConfig,
     /// The episode generator.
     pub episodes: EpisodeGeneratorConfig,
-    /// The model backends (`[models]`): built-in or HTTP per trait, and their settings.
+    /// The model backends (`[models]`): built-in or HTTP per trait, their settings and the
+    /// failure policy.
     pub models: crate::models_config::ModelsConfig,
+    /// The agent (`[agent]`): every parameter of the method, the paper's values by default.
+    /// A variant (`--variant`, `--variants`) is applied as overrides on top of it.
+    pub agent: AgentConfig,
 }
 
 /// Reads the configuration (defaults when `path` is `None`) and validates it.
@@ -52,6 +57,10 @@ pub fn validate(config: SainConfig, origin: &str) -> Result<SainConfig> {
         .models
         .validate()
         .with_context(|| format!("invalid [models] settings ({origin})"))?;
+    config
+        .agent
+        .validate()
+        .with_context(|| format!("invalid [agent] settings ({origin})"))?;
     Ok(config)
 }
 
@@ -159,6 +168,39 @@ mod tests {
     }
 
     #[test]
+    fn the_agent_section_is_read_checked_and_printed() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.toml");
+        std::fs::write(
+            &path,
+            "[agent.perception.gate]\ntau_h_nats = 0.4\n[agent.dialogue]\nbranch_radius_m = 1.5\n",
+        )
+        .unwrap();
+        let config = load(Some(&path)).unwrap();
+        assert_eq!(config.agent.dialogue.branch_radius_m, 1.5);
+        let text = toml::to_string_pretty(&config).unwrap();
+        for key in [
+            "[agent.dialogue]",
+            "[agent.perception.verification]",
+            "[models.failure]",
+            "tau_h_nats",
+        ] {
+            assert!(text.contains(key), "{key} missing from sain config");
+        }
+        let back: SainConfig = toml::from_str(&text).unwrap();
+        assert_eq!(back, config);
+        std::fs::write(&path, "[agent.dialogue]\nbranch_radius_m = -1.0\n").unwrap();
+        let msg = format!("{:#}", load(Some(&path)).unwrap_err());
+        assert!(
+            msg.contains("[agent]") && msg.contains("dialogue.branch_radius_m"),
+            "{msg}"
+        );
+        std::fs::write(&path, "[agent.dialogue]\nbranch_radius = 1.0\n").unwrap();
+        let msg = format!("{:#}", load(Some(&path)).unwrap_err());
+        assert!(msg.contains("branch_radius"), "{msg}");
+    }
+
+    #[test]
     fn a_camera_too_large_for_memory_is_refused() {
         let mut config = SainConfig::default();
         config.world.camera.width_px = 8192;
@@ -180,7 +222,7 @@ mod tests {
         /// Whatever TOML arrives, reading and validating it gives a configuration or an
         /// error, never a panic.
         #[test]
-        fn the_config_reader_never_panics(text in "(\\[(world|episodes|models|world\\.camera|world\\.navigation|world\\.oracle|world\\.generator|models\\.http)\\]\n|[a-z_]{1,24} = (-?[0-9.e]{1,12}|true|\"[a-z:/.]{0,12}\"|\\[[0-9., ]{0,20}\\])\n){0,60}") {
+        fn the_config_reader_never_panics(text in "(\\[(world|episodes|models|world\\.camera|world\\.navigation|world\\.oracle|world\\.generator|models\\.http|models\\.failure|agent|agent\\.dialogue|agent\\.perception)\\]\n|[a-z_]{1,24} = (-?[0-9.e]{1,12}|true|\"[a-z:/.]{0,12}\"|\\[[0-9., ]{0,20}\\])\n){0,60}") {
             if let Ok(config) = toml::from_str::<SainConfig>(&text) {
                 let _ = validate(config, "fuzz");
             }

@@ -11,11 +11,13 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
+use sain_eval::agent_run::AgentRunner;
 use sain_eval::batch::{run_batch, BatchSpec, EpisodeRun, EpisodeRunner, RunError};
 use sain_eval::eval_set::EvalSet;
 use sain_eval::manifest::RunManifest;
 use sain_eval::merge::merge_runs;
 use sain_eval::metrics::SuccessConfig;
+use sain_eval::model_set::ModelSource;
 use sain_eval::preset::{Preset, AGENT_VARIANTS};
 use sain_eval::records::{record_keys, write_records, RecordWriter};
 use sain_eval::reference::{ExpertRunner, EXPERT_VARIANT};
@@ -23,7 +25,6 @@ use sain_eval::report::{build_report, Report, ReportOptions};
 use sain_eval::run_folder::{pending_items, RunFolder, RunFolderError};
 use sain_eval::shard::{work_items, Shard};
 use sain_sim::episode::{check_episode_set, read_episodes, Episode};
-use sain_sim::world::WorldConfig;
 
 use crate::config::SainConfig;
 
@@ -100,17 +101,10 @@ pub struct MergeArgs {
     pub out: PathBuf,
 }
 
-/// How agent variants are run: `(episode, variant, world) -> run`.
-pub type AgentRunFn = fn(&Episode, &str, &WorldConfig) -> Result<EpisodeRun, RunError>;
-
-/// The runner of agent variants: the SAIN agent with the built-in models.
-const RUN_AGENT: AgentRunFn = sain_eval::agent_run::run_agent_episode;
-
 /// Routes `expert` to the reference runner and every other variant to the agent.
 struct CliRunner {
-    world: WorldConfig,
     expert: ExpertRunner,
-    agent: AgentRunFn,
+    agent: AgentRunner,
 }
 
 impl EpisodeRunner for CliRunner {
@@ -118,7 +112,7 @@ impl EpisodeRunner for CliRunner {
         if variant == EXPERT_VARIANT {
             self.expert.run(episode, variant)
         } else {
-            (self.agent)(episode, variant, &self.world)
+            self.agent.run(episode, variant)
         }
     }
 }
@@ -247,8 +241,29 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
         // first episode runs, so that a bad episode cannot stop the run half-way.
         check_all_episodes(&episodes, config, &source)?;
     }
+    // Every configured model server is reached once before any record is claimed.
+    let models = ModelSource::new(&config.models).context("cannot build the model backends")?;
+    let agent_variants = variants.iter().any(|v| v != EXPERT_VARIANT);
+    if agent_variants {
+        for server in models.reach()? {
+            eprintln!(
+                "reached {} at {} (serves {})",
+                server.server,
+                server.url,
+                server
+                    .traits
+                    .iter()
+                    .map(|t| t.name())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+    } else if !models.used().servers.is_empty() {
+        bail!("[models.http] is configured, but the variants ({}) call no model; remove it or add an agent variant", variants.join(", "));
+    }
     let settings = serde_json::json!({
         "config": config,
+        "models_used": agent_variants.then(|| models.used()),
         "success": SuccessConfig::default(),
     });
     let manifest = RunManifest::new(preset, &source, &episodes, &variants, shard, settings)?;
@@ -286,7 +301,9 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
     );
 
     let started = Instant::now();
-    let result = run_pending(&folder, &episodes, &variants, &pending, jobs, config);
+    let result = run_pending(
+        &folder, &episodes, &variants, &pending, jobs, config, models,
+    );
     let elapsed_s = started.elapsed().as_secs_f64();
     if let Err(error) = result {
         // The run's own error comes first; a report of the finished episodes is still
@@ -325,14 +342,14 @@ fn run_pending(
     pending: &[sain_eval::shard::WorkItem],
     jobs: usize,
     config: &SainConfig,
+    source: ModelSource,
 ) -> Result<()> {
     if pending.is_empty() {
         return Ok(());
     }
     let runner = CliRunner {
-        world: config.world.clone(),
         expert: ExpertRunner::new(config.world.clone()),
-        agent: RUN_AGENT,
+        agent: AgentRunner::new(config.world.clone(), config.agent.clone(), source),
     };
     let writer = RecordWriter::append_to(&folder.records_path())?;
     let terminal = std::io::stderr().is_terminal();

@@ -11,15 +11,12 @@ use clap::{Args, Subcommand};
 use serde::de::DeserializeOwned;
 use serde_json::{json, Value};
 
-use sain_models::http::HttpBackends;
 use sain_models::{
-    AnswerToFactsRequest, Attribute, BinaryMask, BuiltinLanguage, CandidateDescription,
-    CandidateJudgment, DescribeRequest, DetectionRequest, Detections, Fact, FrameRef,
-    ImageTextScore, ImageTextScoreRequest, JudgeRequest, Language, MarkedRegion, ModelError,
-    ModelSet, Operation, PathCues, PathDescription, Perception, PhrasedQuestion, PixelBox,
-    QuestionRequest, RefineRequest, RefinedEvidence, RegionVerification, RegionVerificationRequest,
-    RoomLabelRequest, RoomLabelling, RoomRelevance, RoomRelevanceRequest, RouteMatch,
-    RouteMatchRequest, Segmentation, SegmentationRequest, SimilarityRequest, SimilarityScore,
+    AnswerToFactsRequest, Attribute, BinaryMask, CandidateDescription, DescribeRequest,
+    DetectionRequest, Detections, Fact, FrameRef, ImageTextScoreRequest, JudgeRequest,
+    MarkedRegion, ModelError, ModelSet, Operation, PathCues, PathDescription, Perception, PixelBox,
+    QuestionRequest, RefineRequest, RefinedEvidence, RegionVerificationRequest, RoomLabelRequest,
+    RoomRelevanceRequest, RouteMatchRequest, Segmentation, SegmentationRequest, SimilarityRequest,
     TargetFacts, TriplesRequest, VerificationTriples, Vlm,
 };
 use sain_perception_sim::{FrameTruth, SimPerception};
@@ -29,7 +26,8 @@ use sain_sim::RoomType;
 use sain_types::{QuestionKind, RgbImage};
 
 use crate::config::SainConfig;
-use crate::models_config::{BackendKind, ModelsConfig};
+use sain_core::agent::AgentConfig;
+use sain_eval::model_set::ModelSource;
 
 /// `sain models ...`.
 #[derive(Debug, Subcommand)]
@@ -141,179 +139,25 @@ struct Called {
 struct Backends {
     models: ModelSet,
     sim: Option<Arc<SimPerception>>,
+    source: ModelSource,
 }
 
-/// Builds the configured backends. The built-in perception needs the episode's house.
+/// Builds the configured backends with the library's one builder. The built-in perception
+/// needs the episode's house; without an episode its operations fail with a clear message.
 fn build_backends(config: &SainConfig, episode: Option<&Episode>) -> Result<Backends> {
-    let models = &config.models;
-    let uses_http = [models.perception, models.vlm, models.language].contains(&BackendKind::Http);
-    let http = if uses_http {
-        HttpBackends::build(&models.http, None).context("cannot build the HTTP backends")?
-    } else {
-        HttpBackends::default()
-    };
-    let needs_sim = models.perception == BackendKind::Builtin || models.vlm == BackendKind::Builtin;
-    let sim = match (needs_sim, episode) {
-        (true, Some(episode)) => {
+    let source = ModelSource::new(&config.models).context("cannot build the model backends")?;
+    let built = match episode {
+        Some(episode) => {
             let world = EpisodeWorld::new(episode, &config.world)?;
-            Some(Arc::new(
-                SimPerception::new(
-                    Arc::clone(world.house()),
-                    config.world.camera,
-                    models.builtin_perception.clone(),
-                )
-                .context("invalid [models.builtin_perception] settings")?,
-            ))
+            source.for_episode(&world, config.world.camera, episode)?
         }
-        _ => None,
-    };
-    let unavailable = Arc::new(Unavailable);
-    let perception: Arc<dyn Perception> = match (models.perception, &sim, &http.detectors) {
-        (BackendKind::Builtin, Some(sim), _) => sim.clone(),
-        (BackendKind::Http, _, Some(d)) => Arc::new(d.clone()),
-        _ => unavailable.clone(),
-    };
-    let vlm: Arc<dyn Vlm> = match (models.vlm, &sim, &http.openai) {
-        (BackendKind::Builtin, Some(sim), _) => sim.clone(),
-        (BackendKind::Http, _, Some(o)) => Arc::new(o.clone()),
-        _ => unavailable.clone(),
-    };
-    let language: Arc<dyn Language> = match (models.language, &http.openai) {
-        (BackendKind::Http, Some(o)) => Arc::new(o.clone()),
-        (BackendKind::Http, None) => unavailable,
-        (BackendKind::Builtin, _) => Arc::new(BuiltinLanguage::new()),
+        None => source.with_perception(None)?,
     };
     Ok(Backends {
-        models: ModelSet::new(perception, vlm, language),
-        sim,
+        models: built.models,
+        sim: built.perception,
+        source,
     })
-}
-
-/// Stand-in for a backend that is not built (no episode for the built-in perception).
-struct Unavailable;
-
-fn unavailable<T>(operation: Operation) -> Result<T, ModelError> {
-    Err(ModelError::invalid_input(format!(
-        "{operation} needs the built-in world's frame, and no episode was loaded"
-    )))
-}
-
-impl Perception for Unavailable {
-    fn image_text_score(
-        &self,
-        _: FrameRef<'_>,
-        _: &ImageTextScoreRequest,
-    ) -> Result<ImageTextScore, ModelError> {
-        unavailable(Operation::ImageTextScore)
-    }
-    fn detect(&self, _: FrameRef<'_>, _: &DetectionRequest) -> Result<Detections, ModelError> {
-        unavailable(Operation::Detect)
-    }
-    fn segment(
-        &self,
-        _: FrameRef<'_>,
-        _: &SegmentationRequest,
-    ) -> Result<Segmentation, ModelError> {
-        unavailable(Operation::Segment)
-    }
-}
-
-impl Vlm for Unavailable {
-    fn label_room(
-        &self,
-        _: FrameRef<'_>,
-        _: &RoomLabelRequest,
-    ) -> Result<RoomLabelling, ModelError> {
-        unavailable(Operation::LabelRoom)
-    }
-    fn verify_region(
-        &self,
-        _: FrameRef<'_>,
-        _: &RegionVerificationRequest,
-    ) -> Result<RegionVerification, ModelError> {
-        unavailable(Operation::VerifyRegion)
-    }
-    fn describe_candidate(
-        &self,
-        _: FrameRef<'_>,
-        _: &DescribeRequest,
-    ) -> Result<CandidateDescription, ModelError> {
-        unavailable(Operation::DescribeCandidate)
-    }
-    fn judge_candidate(
-        &self,
-        _: FrameRef<'_>,
-        _: &JudgeRequest,
-    ) -> Result<CandidateJudgment, ModelError> {
-        unavailable(Operation::JudgeCandidate)
-    }
-}
-
-impl Language for Unavailable {
-    fn answer_to_facts(&self, _: &AnswerToFactsRequest) -> Result<TargetFacts, ModelError> {
-        unavailable(Operation::AnswerToFacts)
-    }
-    fn verification_triples(&self, _: &TriplesRequest) -> Result<VerificationTriples, ModelError> {
-        unavailable(Operation::VerificationTriples)
-    }
-    fn refine_evidence(&self, _: &RefineRequest) -> Result<RefinedEvidence, ModelError> {
-        unavailable(Operation::RefineEvidence)
-    }
-    fn similarity(&self, _: &SimilarityRequest) -> Result<SimilarityScore, ModelError> {
-        unavailable(Operation::Similarity)
-    }
-    fn match_route(&self, _: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
-        unavailable(Operation::MatchRoute)
-    }
-    fn phrase_question(&self, _: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
-        unavailable(Operation::PhraseQuestion)
-    }
-    fn room_relevance(&self, _: &RoomRelevanceRequest) -> Result<RoomRelevance, ModelError> {
-        unavailable(Operation::RoomRelevance)
-    }
-}
-
-/// Which trait an operation belongs to.
-fn trait_kind(config: &ModelsConfig, operation: Operation) -> (&'static str, BackendKind) {
-    match operation {
-        Operation::ImageTextScore | Operation::Detect | Operation::Segment => {
-            ("perception", config.perception)
-        }
-        Operation::LabelRoom
-        | Operation::VerifyRegion
-        | Operation::DescribeCandidate
-        | Operation::JudgeCandidate => ("vlm", config.vlm),
-        _ => ("language", config.language),
-    }
-}
-
-/// Who serves an operation, as shown to the user ("openai backend at http://...").
-pub fn backend_label(config: &ModelsConfig, operation: Operation) -> String {
-    let (role, kind) = trait_kind(config, operation);
-    match (role, kind) {
-        ("perception", BackendKind::Builtin) => "built-in perception".into(),
-        ("vlm", BackendKind::Builtin) => "built-in perception (VLM)".into(),
-        (_, BackendKind::Builtin) => "built-in language".into(),
-        ("perception", BackendKind::Http) => {
-            let d = config.http.detectors.as_ref();
-            let (server, url) = match operation {
-                Operation::Detect => (
-                    "GroundingDINO",
-                    d.and_then(|d| d.grounding_dino_url.clone()),
-                ),
-                Operation::Segment => ("MobileSAM", d.and_then(|d| d.mobile_sam_url.clone())),
-                _ => ("BLIP-2 ITM", d.and_then(|d| d.blip2itm_url.clone())),
-            };
-            match url {
-                Some(url) => format!("{server} server at {url}"),
-                None => format!("{server} server (no URL configured)"),
-            }
-        }
-        _ => match &config.http.openai {
-            Some(o) => format!("openai backend at {}", o.base_url),
-            None => "openai backend (not configured)".into(),
-        },
-    }
 }
 
 /// A failure as a sentence naming the backend.
@@ -630,7 +474,7 @@ fn dispatch(
     models: &ModelSet,
     frame: Option<FrameRef<'_>>,
     input: Value,
-    config: &ModelsConfig,
+    agent: &AgentConfig,
 ) -> Result<Called, OpError> {
     let image = || {
         frame.ok_or_else(|| {
@@ -684,7 +528,8 @@ fn dispatch(
             let r = models
                 .vlm
                 .verify_region(image()?, &parse(operation, input)?)?;
-            let summary = match sain_models::gate(&r, &config.gate) {
+            let gate = agent.perception.gate.unwrap_or_default();
+            let summary = match sain_models::gate(&r, &gate) {
                 Ok(g) => format!(
                     "sampled {:?}, most probable {:?}, p(yes) = {:.2}, H = {:.2} nats: {} by the gate",
                     r.answer,
@@ -729,7 +574,7 @@ fn dispatch(
         }
         Operation::Similarity => {
             let r = models.language.similarity(&parse(operation, input)?)?;
-            let label = config.verification.label(r.score);
+            let label = agent.perception.verification.label(r.score);
             done(&r, format!("{:.2} ({})", r.score, label.name()))
         }
         Operation::MatchRoute => {
@@ -783,7 +628,7 @@ pub fn check(args: &CheckArgs, config: &SainConfig) -> Result<()> {
     let mut failures = Vec::new();
     let mut unreachable: BTreeSet<String> = BTreeSet::new();
     for operation in CHECK_ORDER {
-        let label = backend_label(&config.models, operation);
+        let label = backends.source.backend_label(operation);
         if unreachable.contains(&label) {
             let message = format!("{label} is unreachable (not tried again)");
             rows.push([
@@ -802,7 +647,7 @@ pub fn check(args: &CheckArgs, config: &SainConfig) -> Result<()> {
             &backends.models,
             Some(frame),
             samples.input(operation),
-            &config.models,
+            &config.agent,
         );
         let latency = format!("{:.1} ms", started.elapsed().as_secs_f64() * 1e3);
         match result {
@@ -1017,7 +862,7 @@ pub fn call(args: &CallArgs, config: &SainConfig) -> Result<()> {
         eprintln!("{}", serde_json::to_string(&input)?);
     }
     let frame = view.as_ref().map(|v| FrameRef::new(&v.rgb, v.frame_id));
-    let label = backend_label(&config.models, operation);
+    let label = backends.source.backend_label(operation);
     if let Err(reason) = parse_request(operation, &input) {
         let detail = match name_bad_key(operation, &input, &sample) {
             Some(key) => format!("key {key:?}: {reason}"),
@@ -1025,7 +870,7 @@ pub fn call(args: &CallArgs, config: &SainConfig) -> Result<()> {
         };
         bail!("the input of {operation} is not valid: {detail}");
     }
-    let called = dispatch(operation, &backends.models, frame, input, &config.models)
+    let called = dispatch(operation, &backends.models, frame, input, &config.agent)
         .map_err(|e| anyhow::anyhow!(failure_message(&label, &e)))?;
     outln!("{}", serde_json::to_string_pretty(&called.json)?);
     Ok(())
@@ -1046,12 +891,8 @@ mod tests {
     #[test]
     fn sample_inputs_parse_as_their_requests() {
         let samples = Samples::new("chair", None);
-        let models = ModelSet::new(
-            Arc::new(Unavailable),
-            Arc::new(Unavailable),
-            Arc::new(BuiltinLanguage::new()),
-        );
-        let config = ModelsConfig::default();
+        let models = ModelSource::builtin().with_perception(None).unwrap().models;
+        let config = AgentConfig::default();
         for op in CHECK_ORDER {
             let r = dispatch(op, &models, None, samples.input(op), &config);
             if op.needs_image() {

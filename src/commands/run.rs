@@ -22,10 +22,11 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use glam::DVec2;
-use sain_core::agent::{find_preset, preset_config, PRESETS};
+use sain_core::agent::{apply_preset, find_preset, PRESETS};
 use sain_core::maps::obstacle::cell_flags;
 use sain_core::{CellIndex, GridGeometry, NodeKind};
-use sain_eval::agent_run::{run_variant, AgentRun, RunOptions};
+use sain_eval::agent_run::{run_agent_with, AgentRun, RunOptions};
+use sain_eval::model_set::ModelSource;
 use sain_eval::outcome::{score_log, ScoredEpisode};
 use sain_eval::SuccessConfig;
 use sain_models::CandidateLabel;
@@ -130,6 +131,7 @@ struct EpisodeRecord<'a> {
     variant_label: &'a str,
     metrics: &'a ScoredEpisode,
     model_calls: u64,
+    model_cost: &'a sain_models::CostSnapshot,
     wall_time_s: f64,
     dialogue: Vec<DialogueRecord<'a>>,
     questions: Vec<QuestionRecord<'a>>,
@@ -140,8 +142,11 @@ struct EpisodeRecord<'a> {
 
 /// Runs `sain run`.
 pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
-    // Check the variant before any work, so that a typo fails at once.
-    preset_config(&args.variant)?;
+    // Check the variant and reach the model servers before any work, so that a typo or a
+    // server that is down fails at once.
+    let agent_config = apply_preset(&args.variant, &config.agent)?;
+    let source = ModelSource::new(&config.models).context("cannot build the model backends")?;
+    source.reach()?;
     let preset = find_preset(&args.variant).context("variant vanished from the presets")?;
     let episode = choose_episode(args, config)?;
     fs::create_dir_all(&args.out)
@@ -159,7 +164,7 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
         keep_traces: args.trace,
         ..Default::default()
     };
-    let run = run_variant(&episode, &args.variant, &config.world, &options)
+    let run = run_agent_with(&episode, agent_config, &config.world, &source, &options)
         .with_context(|| format!("running {} on {}", args.variant, episode.episode_id))?;
     let wall_time_s = started.elapsed().as_secs_f64();
     let scored = score_log(&episode.episode_id, &run.log, &SuccessConfig::default())
@@ -334,6 +339,7 @@ fn write_record(
         variant_label: preset.label,
         metrics: scored,
         model_calls: run.model_calls,
+        model_cost: &run.model_cost,
         wall_time_s,
         dialogue: run
             .log

@@ -40,14 +40,15 @@ pub fn episode_file(dir: &Path, count: usize) -> PathBuf {
     path
 }
 
-/// The records of a run folder, sorted by key, without wall times.
+/// The records of a run folder, sorted by key, without wall times and model latencies.
 pub fn results(folder: &Path) -> Vec<EpisodeRecord> {
     let scan = read_records(&folder.join("records.jsonl")).unwrap();
     assert!(scan.damaged_tail.is_none());
-    let mut records = scan.records;
-    for r in &mut records {
-        r.wall_ms = 0;
-    }
+    let mut records: Vec<EpisodeRecord> = scan
+        .records
+        .iter()
+        .map(EpisodeRecord::without_timings)
+        .collect();
     records.sort_by_key(EpisodeRecord::key);
     records
 }

@@ -1,16 +1,18 @@
-//! Runs one episode of an agent variant in the built-in world with the built-in models.
+//! Runs one episode of an agent variant in the built-in world with a configured model set.
 //!
 //! This is where agent, models and world meet: each new frame's ground truth is published to
 //! the built-in perception (which alone may read it), the agent gets only the observation,
 //! and every model call is counted.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use sain_core::agent::{
-    preset_config, AgentConfig, AgentError, QuestionMarker, SainAgent, StepTrace,
+    apply_preset, preset_config, AgentConfig, AgentError, QuestionMarker, SainAgent, StepTrace,
 };
-use sain_models::{BuiltinLanguage, CostMeter, Counted, ModelSet};
-use sain_perception_sim::{FrameTruth, SimPerception, SimPerceptionConfig};
+use sain_models::{CostMeter, CostSnapshot, ModelSet};
+use sain_perception_sim::{SimPerception, SimPerceptionConfig};
+
+use crate::model_set::{ModelSetError, ModelSource};
 use sain_sim::episode::Episode;
 use sain_sim::world::{EpisodeLog, EpisodeWorld, WorldConfig, WorldError};
 use sain_types::CameraConfig;
@@ -30,6 +32,9 @@ pub enum AgentRunError {
     /// The built-in perception settings are out of range.
     #[error("built-in perception settings: {0}")]
     Perception(String),
+    /// The model set could not be built.
+    #[error("models: {0}")]
+    Models(#[from] ModelSetError),
     /// The agent asked questions without ever acting.
     #[error("the agent asked {0} questions in a row without acting")]
     EndlessQuestions(u32),
@@ -50,6 +55,8 @@ pub struct AgentRun {
     pub log: EpisodeLog,
     /// Model calls made.
     pub model_calls: u64,
+    /// Calls, failures, retries, tokens and latency per model operation.
+    pub model_cost: CostSnapshot,
     /// Per-step traces (when asked for).
     pub traces: Vec<StepTrace>,
     /// The questions with where they were asked.
@@ -79,41 +86,51 @@ pub fn builtin_models(
     episode: &Episode,
     perception: &SimPerceptionConfig,
 ) -> Result<BuiltinModels, AgentRunError> {
-    let mut config = perception.clone();
-    config.seed ^= episode.house_seed.rotate_left(17);
-    let sim = Arc::new(
-        SimPerception::new(Arc::clone(world.house()), camera, config)
-            .map_err(|e| AgentRunError::Perception(e.to_string()))?,
-    );
-    let meter = Arc::new(CostMeter::new());
-    let models = ModelSet::new(
-        Arc::new(Counted::new(Arc::clone(&sim), Arc::clone(&meter))),
-        Arc::new(Counted::new(Arc::clone(&sim), Arc::clone(&meter))),
-        Arc::new(Counted::new(BuiltinLanguage::new(), Arc::clone(&meter))),
-    );
+    let built = ModelSource::builtin_with(perception).for_episode(world, camera, episode)?;
+    let Some(sim) = built.perception else {
+        return Err(AgentRunError::Perception(
+            "the built-in model set has no built-in perception".into(),
+        ));
+    };
     Ok(BuiltinModels {
-        models,
+        models: built.models,
         perception: sim,
-        meter,
+        meter: built.meter,
     })
 }
 
-/// Runs `episode` with the preset called `variant`.
+/// Runs `episode` with the preset called `variant` over the default agent settings and the
+/// built-in models.
 pub fn run_variant(
     episode: &Episode,
     variant: &str,
     world: &WorldConfig,
     options: &RunOptions,
 ) -> Result<AgentRun, AgentRunError> {
-    run_agent(episode, preset_config(variant)?, world, options)
+    let source = ModelSource::builtin_with(&options.perception);
+    run_agent_with(episode, preset_config(variant)?, world, &source, options)
 }
 
-/// Runs `episode` with an agent built from `config`. A question cap of the world (the public
-/// evaluator's 5) becomes the agent's cap on all questions too, so it plans within it.
+/// Runs `episode` with an agent built from `config` and the built-in models.
 pub fn run_agent(
+    episode: &Episode,
+    config: AgentConfig,
+    world_config: &WorldConfig,
+    options: &RunOptions,
+) -> Result<AgentRun, AgentRunError> {
+    let source = ModelSource::builtin_with(&options.perception);
+    run_agent_with(episode, config, world_config, &source, options)
+}
+
+/// Runs `episode` with an agent built from `config` and the models of `source`. A question
+/// cap of the world (the public evaluator's 5) becomes the agent's cap on all questions too,
+/// so it plans within it. A model failure never ends the episode: each failed call takes its
+/// operation's fallback and is counted in [`AgentRun::model_cost`].
+pub fn run_agent_with(
     episode: &Episode,
     mut config: AgentConfig,
     world_config: &WorldConfig,
+    source: &ModelSource,
     options: &RunOptions,
 ) -> Result<AgentRun, AgentRunError> {
     if let Some(cap) = world_config.max_questions {
@@ -121,12 +138,8 @@ pub fn run_agent(
         *total = Some(total.map_or(cap, |t| t.min(cap)));
     }
     let mut world = EpisodeWorld::new(episode, world_config)?;
-    let BuiltinModels {
-        models,
-        perception: sim,
-        meter,
-    } = builtin_models(&world, world_config.camera, episode, &options.perception)?;
-    let mut agent = SainAgent::new(config, models)?;
+    let built = source.for_episode(&world, world_config.camera, episode)?;
+    let mut agent = SainAgent::new(config, built.models.clone())?;
     agent.reset(&episode.instruction)?;
     let mut observation = world.reset();
     let mut published = None;
@@ -134,11 +147,7 @@ pub fn run_agent(
     let mut questions_in_a_row = 0;
     while !world.is_done() {
         if published != Some(world.frame_id()) {
-            sim.publish(FrameTruth::new(
-                world.frame_id(),
-                world.frame(),
-                world.pose_in_world(),
-            ));
+            built.publish(&world);
             published = Some(world.frame_id());
         }
         let step = agent.step(&observation)?;
@@ -156,9 +165,11 @@ pub fn run_agent(
         }
         observation = outcome.observation;
     }
+    let model_cost = built.meter.snapshot();
     Ok(AgentRun {
         log: world.log().clone(),
-        model_calls: meter.snapshot().total().calls,
+        model_calls: model_cost.total().calls,
+        model_cost,
         traces,
         questions: agent.questions().to_vec(),
         agent,
@@ -166,23 +177,121 @@ pub fn run_agent(
 }
 
 /// [`run_variant`] with the built-in perception's default settings, as the benchmark's runner:
-/// the world's log and the model-call count.
+/// the world's log and the model cost.
 pub fn run_agent_episode(
     episode: &Episode,
     variant: &str,
     world: &WorldConfig,
 ) -> Result<crate::batch::EpisodeRun, crate::batch::RunError> {
-    let run =
-        run_variant(episode, variant, world, &RunOptions::default()).map_err(|e| match e {
-            AgentRunError::World(source) => crate::batch::RunError::World {
-                variant: variant.to_string(),
-                episode_id: episode.episode_id.clone(),
-                source,
-            },
-            other => crate::batch::RunError::failed(variant, episode, other.to_string()),
-        })?;
+    let run = run_variant(episode, variant, world, &RunOptions::default())
+        .map_err(|e| run_error(variant, episode, e))?;
     Ok(crate::batch::EpisodeRun {
         log: run.log,
         model_calls: run.model_calls,
+        model_cost: run.model_cost,
     })
+}
+
+fn run_error(variant: &str, episode: &Episode, error: AgentRunError) -> crate::batch::RunError {
+    match error {
+        AgentRunError::World(source) => crate::batch::RunError::World {
+            variant: variant.to_string(),
+            episode_id: episode.episode_id.clone(),
+            source,
+        },
+        other => crate::batch::RunError::failed(variant, episode, other.to_string()),
+    }
+}
+
+/// Model calls and failures of a run so far, against the failure limit.
+#[derive(Debug, Default)]
+struct FailureTally {
+    calls: u64,
+    failures: u64,
+}
+
+/// The benchmark's runner of agent variants: each preset applied over the configured agent,
+/// the models of one [`ModelSource`] shared by every worker, and the run's failure limit.
+pub struct AgentRunner {
+    world: WorldConfig,
+    agent: AgentConfig,
+    source: ModelSource,
+    tally: Mutex<FailureTally>,
+}
+
+impl AgentRunner {
+    /// A runner of presets over `agent` in `world` with the models of `source`.
+    pub fn new(world: WorldConfig, agent: AgentConfig, source: ModelSource) -> Self {
+        Self {
+            world,
+            agent,
+            source,
+            tally: Mutex::new(FailureTally::default()),
+        }
+    }
+
+    /// The model source.
+    pub fn source(&self) -> &ModelSource {
+        &self.source
+    }
+
+    fn tally(&self) -> std::sync::MutexGuard<'_, FailureTally> {
+        self.tally
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// Fails once the run's failure share passed `[models.failure].max_failure_share`.
+    fn check_failure_limit(&self) -> Result<(), (u64, u64, f64)> {
+        let policy = self.source.config().failure;
+        let tally = self.tally();
+        if tally.calls == 0 || tally.calls < policy.min_calls_for_limit {
+            return Ok(());
+        }
+        let share = tally.failures as f64 / tally.calls as f64;
+        if share > policy.max_failure_share {
+            return Err((tally.failures, tally.calls, share));
+        }
+        Ok(())
+    }
+}
+
+impl crate::batch::EpisodeRunner for AgentRunner {
+    fn run(
+        &self,
+        episode: &Episode,
+        variant: &str,
+    ) -> Result<crate::batch::EpisodeRun, crate::batch::RunError> {
+        if let Err((failures, calls, share)) = self.check_failure_limit() {
+            return Err(crate::batch::RunError::FailureLimit {
+                variant: variant.to_string(),
+                episode_id: episode.episode_id.clone(),
+                failures,
+                calls,
+                share,
+                limit: self.source.config().failure.max_failure_share,
+            });
+        }
+        let config = apply_preset(variant, &self.agent)
+            .map_err(|e| run_error(variant, episode, e.into()))?;
+        let run = run_agent_with(
+            episode,
+            config,
+            &self.world,
+            &self.source,
+            &RunOptions::default(),
+        )
+        .map_err(|e| run_error(variant, episode, e))?;
+        let total = run.model_cost.total();
+        {
+            let mut tally = self.tally();
+            tally.calls += total.calls;
+            tally.failures += total.failures;
+        }
+        Ok(crate::batch::EpisodeRun {
+            log: run.log,
+            model_calls: run.model_calls,
+            model_cost: run.model_cost,
+        })
+    }
 }

@@ -22,6 +22,9 @@ pub struct EpisodeRun {
     pub log: EpisodeLog,
     /// Model calls the agent made.
     pub model_calls: u64,
+    /// Calls, failures, retries, tokens and latency per model operation (empty for runners
+    /// without models).
+    pub model_cost: sain_models::CostSnapshot,
 }
 
 /// Why one episode run failed.
@@ -36,6 +39,23 @@ pub enum RunError {
         episode_id: String,
         /// What went wrong.
         message: String,
+    },
+    /// The run's model failures passed `[models.failure].max_failure_share`; the episode was
+    /// not started.
+    #[error("variant {variant}, episode {episode_id} not started: {failures} of {calls} model calls failed ({:.1} %), more than models.failure.max_failure_share = {limit}; check the model servers (sain models check)", share * 100.0)]
+    FailureLimit {
+        /// The variant.
+        variant: String,
+        /// The episode not started.
+        episode_id: String,
+        /// Failed calls so far.
+        failures: u64,
+        /// Calls so far.
+        calls: u64,
+        /// `failures / calls`.
+        share: f64,
+        /// The configured limit.
+        limit: f64,
     },
     /// The world refused the episode or an action.
     #[error("variant {variant}, episode {episode_id}: world: {source}")]
@@ -225,6 +245,7 @@ mod tests {
                     collisions: 0,
                 },
                 model_calls: variant.len() as u64,
+                model_cost: Default::default(),
             })
         }
     }
@@ -271,9 +292,7 @@ mod tests {
     }
 
     fn sorted_without_wall(mut records: Vec<EpisodeRecord>) -> Vec<EpisodeRecord> {
-        for r in &mut records {
-            r.wall_ms = 0;
-        }
+        records = records.iter().map(EpisodeRecord::without_timings).collect();
         records.sort_by_key(EpisodeRecord::key);
         records
     }

@@ -8,6 +8,7 @@ pub mod batch;
 pub mod eval_set;
 pub mod manifest;
 pub mod merge;
+pub mod model_set;
 pub mod plot;
 pub mod preset;
 pub mod records;

@@ -102,7 +102,14 @@ pub struct EpisodeRecord {
     pub wall_ms: u64,
     /// The question/answer pairs.
     pub dialogue: Vec<DialogueTurn>,
+    /// Per model operation: calls, failures (each took the operation's fallback), retries,
+    /// tokens in and out, latency. Absent in records written before it existed.
+    #[serde(default, skip_serializing_if = "ModelCost::is_empty")]
+    pub model_cost: ModelCost,
 }
+
+/// The model cost of one episode, per operation (see [`sain_models::OperationCost`]).
+pub type ModelCost = sain_models::CostSnapshot;
 
 /// Identifies a record: (variant, episode id).
 #[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -144,6 +151,7 @@ impl EpisodeRecord {
             model_calls: run.model_calls,
             wall_ms,
             dialogue: run.log.dialogue.clone(),
+            model_cost: run.model_cost.clone(),
         })
     }
 
@@ -168,11 +176,22 @@ impl EpisodeRecord {
         }
     }
 
-    /// Whether two records hold the same result, ignoring the wall time.
+    /// Whether two records hold the same result, ignoring the wall time and model latencies.
     pub fn same_result(&self, other: &EpisodeRecord) -> bool {
-        let mut a = self.clone();
-        a.wall_ms = other.wall_ms;
-        a == *other
+        self.without_timings() == other.without_timings()
+    }
+
+    /// The record with every measured time (wall time, model latencies) set to zero: what
+    /// repeated runs of deterministic backends agree on.
+    pub fn without_timings(&self) -> EpisodeRecord {
+        let mut r = self.clone();
+        r.wall_ms = 0;
+        let costs = r.model_cost.per_operation.values_mut();
+        for cost in costs.chain(r.model_cost.per_question_kind.values_mut()) {
+            cost.total_latency_ms = 0.0;
+            cost.max_latency_ms = 0.0;
+        }
+        r
     }
 
     /// The record as one JSON line, without the newline.

@@ -63,6 +63,10 @@ pub struct ReportRow {
     pub model_calls_mean: Option<f64>,
     /// Mean wall time per episode, milliseconds.
     pub wall_ms_mean: Option<f64>,
+    /// Model cost summed over the row's episodes, per operation: calls, failures, retries,
+    /// fallbacks, tokens in and out, latency (records without it count nothing).
+    #[serde(default)]
+    pub model_cost: sain_models::CostSnapshot,
     /// Episodes of the set without a record for this variant (0 for a complete run).
     pub missing_episodes: usize,
 }
@@ -166,6 +170,12 @@ fn row(
         failures: failure_table(&metrics),
         model_calls_mean: mean(&calls),
         wall_ms_mean: mean(&wall),
+        model_cost: records
+            .iter()
+            .fold(sain_models::CostSnapshot::default(), |mut sum, r| {
+                sum.merge(&r.model_cost);
+                sum
+            }),
         missing_episodes: set_size.saturating_sub(records.len()),
     }
 }
@@ -342,13 +352,14 @@ impl Report {
     /// One CSV line per variant (header first); empty fields where a value does not exist.
     pub fn csv(&self) -> String {
         let mut out = String::from(
-            "variant,label,budget,episodes,missing_episodes,sr_pct,sr_ci_low_pct,sr_ci_high_pct,spl_pct,spl_ci_low_pct,spl_ci_high_pct,os_pct,ne_m,unreachable_episodes,steps,avg_q,q_information,q_route,q_disambiguation,msp,failed,wd,ambig,expl,st,model_calls_mean,wall_ms_mean\n",
+            "variant,label,budget,episodes,missing_episodes,sr_pct,sr_ci_low_pct,sr_ci_high_pct,spl_pct,spl_ci_low_pct,spl_ci_high_pct,os_pct,ne_m,unreachable_episodes,steps,avg_q,q_information,q_route,q_disambiguation,msp,failed,wd,ambig,expl,st,model_calls_mean,wall_ms_mean,model_calls,model_failures,model_retries,prompt_tokens,completion_tokens,model_latency_ms\n",
         );
         let num = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
         for r in &self.rows {
             let m = &r.metrics;
             let q = m.questions_by_kind;
             let f = &r.failures;
+            let cost = r.model_cost.total();
             let fields = [
                 csv_field(&r.variant),
                 csv_field(&r.label),
@@ -377,6 +388,12 @@ impl Report {
                 f.count(FailureKind::StopFail).to_string(),
                 num(r.model_calls_mean),
                 num(r.wall_ms_mean),
+                cost.calls.to_string(),
+                cost.failures.to_string(),
+                cost.retries.to_string(),
+                cost.prompt_tokens.to_string(),
+                cost.completion_tokens.to_string(),
+                cost.total_latency_ms.to_string(),
             ];
             out.push_str(&fields.join(","));
             out.push('\n');

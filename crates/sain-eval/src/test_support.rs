@@ -56,5 +56,6 @@ pub(crate) fn record(variant: &str, episode_id: &str, success: bool) -> EpisodeR
             kind: Some(sain_types::QuestionKind::Information),
             answer: "It is red.".into(),
         }],
+        model_cost: Default::default(),
     }
 }

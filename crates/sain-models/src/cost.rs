@@ -9,6 +9,7 @@ use std::collections::BTreeMap;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
+use sain_types::QuestionKind;
 use serde::{Deserialize, Serialize};
 
 use crate::error::ModelError;
@@ -29,8 +30,15 @@ pub struct TokenUsage {
 pub struct OperationCost {
     /// Calls made (successful or not).
     pub calls: u64,
-    /// Calls that returned an error.
+    /// Calls that gave no usable model result: returned an error (the agent's fallback),
+    /// or were answered by the output guard's fallback (see `fallbacks`).
     pub failures: u64,
+    /// Retries of unusable answers by the output guard ([`crate::guard::Guarded`]).
+    #[serde(default)]
+    pub retries: u64,
+    /// Calls the output guard answered with the operation's fallback (counted in `failures`).
+    #[serde(default)]
+    pub fallbacks: u64,
     /// Calls for which the server reported token counts.
     pub calls_with_tokens: u64,
     /// Prompt tokens, summed over the calls that reported them.
@@ -57,6 +65,8 @@ impl OperationCost {
     pub fn add(&mut self, other: &OperationCost) {
         self.calls += other.calls;
         self.failures += other.failures;
+        self.retries += other.retries;
+        self.fallbacks += other.fallbacks;
         self.calls_with_tokens += other.calls_with_tokens;
         self.prompt_tokens += other.prompt_tokens;
         self.completion_tokens += other.completion_tokens;
@@ -70,9 +80,19 @@ impl OperationCost {
 pub struct CostSnapshot {
     /// Per operation.
     pub per_operation: BTreeMap<Operation, OperationCost>,
+    /// The calls spent on questions, per question kind: phrasing each kind, and reading its
+    /// answers (`answer_to_facts` for information answers, `match_route` for route answers);
+    /// the same calls are in `per_operation` too.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub per_question_kind: BTreeMap<QuestionKind, OperationCost>,
 }
 
 impl CostSnapshot {
+    /// Whether no operation was called.
+    pub fn is_empty(&self) -> bool {
+        self.per_operation.is_empty()
+    }
+
     /// The sum over all operations.
     pub fn total(&self) -> OperationCost {
         let mut total = OperationCost::default();
@@ -95,6 +115,9 @@ impl CostSnapshot {
         for (op, cost) in &other.per_operation {
             self.per_operation.entry(*op).or_default().add(cost);
         }
+        for (kind, cost) in &other.per_question_kind {
+            self.per_question_kind.entry(*kind).or_default().add(cost);
+        }
     }
 }
 
@@ -102,6 +125,7 @@ impl CostSnapshot {
 #[derive(Debug, Default)]
 pub struct CostMeter {
     per_operation: Mutex<BTreeMap<Operation, OperationCost>>,
+    per_question_kind: Mutex<BTreeMap<QuestionKind, OperationCost>>,
 }
 
 impl CostMeter {
@@ -128,6 +152,33 @@ impl CostMeter {
         cost.max_latency_ms = cost.max_latency_ms.max(latency_ms);
     }
 
+    /// Adds the cost of one question-related call to its question kind's total.
+    pub fn record_question_call(&self, kind: QuestionKind, latency: Duration, succeeded: bool) {
+        let latency_ms = latency.as_secs_f64() * 1000.0;
+        let mut map = self
+            .per_question_kind
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let cost = map.entry(kind).or_default();
+        cost.calls += 1;
+        cost.failures += u64::from(!succeeded);
+        cost.total_latency_ms += latency_ms;
+        cost.max_latency_ms = cost.max_latency_ms.max(latency_ms);
+    }
+
+    /// Records one retry of an unusable answer of `operation`.
+    pub fn record_retry(&self, operation: Operation) {
+        self.lock().entry(operation).or_default().retries += 1;
+    }
+
+    /// Records that a call of `operation` was answered by its fallback: one failure.
+    pub fn record_fallback(&self, operation: Operation) {
+        let mut map = self.lock();
+        let cost = map.entry(operation).or_default();
+        cost.fallbacks += 1;
+        cost.failures += 1;
+    }
+
     /// Records the tokens a server reported for one request of `operation` (a call that made
     /// several requests reports each).
     pub fn record_tokens(&self, operation: Operation, usage: TokenUsage) {
@@ -142,6 +193,11 @@ impl CostMeter {
     pub fn snapshot(&self) -> CostSnapshot {
         CostSnapshot {
             per_operation: self.lock().clone(),
+            per_question_kind: self
+                .per_question_kind
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .clone(),
         }
     }
 
@@ -149,6 +205,12 @@ impl CostMeter {
     pub fn take(&self) -> CostSnapshot {
         CostSnapshot {
             per_operation: std::mem::take(&mut *self.lock()),
+            per_question_kind: std::mem::take(
+                &mut *self
+                    .per_question_kind
+                    .lock()
+                    .unwrap_or_else(std::sync::PoisonError::into_inner),
+            ),
         }
     }
 }
@@ -185,10 +247,23 @@ impl<B> Counted<B> {
         operation: Operation,
         call: impl FnOnce(&B) -> Result<T, ModelError>,
     ) -> Result<T, ModelError> {
+        self.timed_for(operation, None, call)
+    }
+
+    fn timed_for<T>(
+        &self,
+        operation: Operation,
+        question: Option<QuestionKind>,
+        call: impl FnOnce(&B) -> Result<T, ModelError>,
+    ) -> Result<T, ModelError> {
         let start = Instant::now();
         let result = call(&self.inner);
-        self.meter
-            .record_call(operation, start.elapsed(), result.is_ok());
+        let latency = start.elapsed();
+        self.meter.record_call(operation, latency, result.is_ok());
+        if let Some(kind) = question {
+            self.meter
+                .record_question_call(kind, latency, result.is_ok());
+        }
         result
     }
 }
@@ -261,7 +336,11 @@ impl<B: Vlm> Vlm for Counted<B> {
 
 impl<B: Language> Language for Counted<B> {
     fn answer_to_facts(&self, request: &AnswerToFactsRequest) -> Result<TargetFacts, ModelError> {
-        self.timed(Operation::AnswerToFacts, |b| b.answer_to_facts(request))
+        self.timed_for(
+            Operation::AnswerToFacts,
+            Some(QuestionKind::Information),
+            |b| b.answer_to_facts(request),
+        )
     }
 
     fn verification_triples(
@@ -282,11 +361,15 @@ impl<B: Language> Language for Counted<B> {
     }
 
     fn match_route(&self, request: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
-        self.timed(Operation::MatchRoute, |b| b.match_route(request))
+        self.timed_for(Operation::MatchRoute, Some(QuestionKind::Route), |b| {
+            b.match_route(request)
+        })
     }
 
     fn phrase_question(&self, request: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
-        self.timed(Operation::PhraseQuestion, |b| b.phrase_question(request))
+        self.timed_for(Operation::PhraseQuestion, Some(request.kind), |b| {
+            b.phrase_question(request)
+        })
     }
 
     fn room_relevance(&self, request: &RoomRelevanceRequest) -> Result<RoomRelevance, ModelError> {
@@ -378,6 +461,8 @@ mod tests {
         assert_eq!(snap.of(Operation::Similarity).calls, 1);
         assert_eq!(snap.of(Operation::MatchRoute).calls, 0);
         assert_eq!(snap.total().calls, 3);
+        assert_eq!(snap.per_question_kind[&QuestionKind::Information].calls, 2);
+        assert!(!snap.per_question_kind.contains_key(&QuestionKind::Route));
         assert!(facts.max_latency_ms >= 0.0 && facts.total_latency_ms >= facts.max_latency_ms);
         let _ = Attribute::Colour;
     }

@@ -58,6 +58,14 @@ pub enum ModelError {
         /// The operation asked for.
         operation: Operation,
     },
+    /// The model answered in the expected format, but a value is outside its range (a score
+    /// outside `[0, 1]`, a box outside the image, a mask of another size, a path id that was
+    /// not offered, a positive log-probability).
+    #[error("model output out of range: {what}")]
+    OutOfRange {
+        /// Which value and why ("detection 2 score 1.4 is outside [0, 1]").
+        what: String,
+    },
     /// The input cannot be processed (empty path list, mask of the wrong size, ...).
     #[error("invalid input: {detail}")]
     InvalidInput {
@@ -80,6 +88,18 @@ impl ModelError {
             what: what.into(),
             text: text.chars().take(200).collect(),
         }
+    }
+
+    /// Whether the server answered but its output was unusable (malformed, unparseable,
+    /// without log-probabilities, or out of range): what the output guard retries.
+    pub fn is_bad_output(&self) -> bool {
+        matches!(
+            self,
+            ModelError::MalformedResponse { .. }
+                | ModelError::NoLogprobs { .. }
+                | ModelError::Unparseable { .. }
+                | ModelError::OutOfRange { .. }
+        )
     }
 
     /// Whether retrying the same request may succeed: transport failures, timeouts, HTTP 408,

@@ -111,6 +111,7 @@ impl PyRunWriter {
         let run = EpisodeRun {
             log: env.episode_log()?,
             model_calls,
+            model_cost: Default::default(),
         };
         let record =
             EpisodeRecord::from_run(name, episode, &run, wall_ms, &SuccessConfig::default())

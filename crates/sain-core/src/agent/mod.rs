@@ -37,7 +37,7 @@ pub mod trace;
 pub use budget::{QuestionBudget, QuestionLedger};
 pub use config::{AgentConfig, ConfigError, Policy, VerifierKind};
 pub use dialogue::QuestionMarker;
-pub use presets::{find_preset, preset_config, Preset, UnknownPreset, PRESETS};
+pub use presets::{apply_preset, find_preset, preset_config, Preset, UnknownPreset, PRESETS};
 pub use sain_agent::{
     AgentError, AgentMaps, AgentStep, SainAgent, MAX_ANSWER_CHARS, MAX_INSTRUCTION_CHARS,
 };

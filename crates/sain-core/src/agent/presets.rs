@@ -108,10 +108,17 @@ pub fn find_preset(name: &str) -> Option<&'static Preset> {
     PRESETS.iter().find(|p| p.name == name)
 }
 
-/// The configuration of the preset called `name`.
+/// The configuration of the preset called `name`, over the paper's defaults.
 pub fn preset_config(name: &str) -> Result<AgentConfig, UnknownPreset> {
+    apply_preset(name, &AgentConfig::default())
+}
+
+/// The preset called `name` as overrides on top of `base` (the configured `[agent]`): each
+/// preset changes only the settings that define it (policy, budget, a switched-off module)
+/// and keeps every other setting of `base`.
+pub fn apply_preset(name: &str, base: &AgentConfig) -> Result<AgentConfig, UnknownPreset> {
     let sain = |budget: QuestionBudget| {
-        let mut c = AgentConfig::default();
+        let mut c = base.clone();
         c.dialogue.budget = budget;
         c
     };
@@ -176,6 +183,27 @@ pub fn preset_config(name: &str) -> Result<AgentConfig, UnknownPreset> {
 mod tests {
     use super::*;
     use sain_types::QuestionKind;
+
+    #[test]
+    fn presets_override_only_their_own_settings() {
+        let mut base = AgentConfig::default();
+        base.dialogue.branch_radius_m = 1.7;
+        base.perception.min_detection_score = 0.4;
+        let c = apply_preset("no-room", &base).unwrap();
+        assert_eq!(c.dialogue.branch_radius_m, 1.7);
+        assert_eq!(c.perception.min_detection_score, 0.4);
+        assert!(!c.scoring.room_bonus);
+        let fbe = apply_preset("fbe", &base).unwrap();
+        assert_eq!(fbe.dialogue.branch_radius_m, 1.7);
+        assert_eq!(
+            fbe.perception.min_detection_score,
+            BASELINE_MIN_DETECTION_SCORE
+        );
+        assert_eq!(
+            preset_config("sain-d").unwrap(),
+            apply_preset("sain-d", &AgentConfig::default()).unwrap()
+        );
+    }
 
     #[test]
     fn every_preset_builds_a_valid_config() {

@@ -137,7 +137,10 @@ fn malformed(client: &JsonClient, reason: impl Into<String>) -> HttpError {
     }
 }
 
-/// Parses a GroundingDINO answer into boxes in pixels, checking its shape.
+/// How far a normalised box coordinate may lie outside `[0, 1]` (rounding by the server).
+const BOX_SLACK: f32 = 0.01;
+
+/// Parses a GroundingDINO answer into boxes in pixels, checking its shape and ranges.
 pub fn parse_grounding_dino(
     body: &Value,
     width_px: u32,
@@ -182,10 +185,20 @@ pub fn parse_grounding_dino(
         let phrase = phrase
             .as_str()
             .ok_or_else(|| format!("phrase {phrase} is not a string"))?;
+        // Out-of-range boxes and confidences are unusable answers, never clamped into range.
+        if xyxy
+            .iter()
+            .any(|x| !(-BOX_SLACK..=1.0 + BOX_SLACK).contains(x))
+        {
+            return Err(format!("box {b} lies outside the image"));
+        }
+        if !(0.0..=1.0).contains(&score) {
+            return Err(format!("logit {score} is outside [0, 1]"));
+        }
         let unit = xyxy.map(|x| x.clamp(0.0, 1.0));
         detections.push(Detection {
             box_px: PixelBox::from_normalised_xyxy(unit, width_px, height_px),
-            score: score.clamp(0.0, 1.0),
+            score,
             phrase: phrase.to_owned(),
         });
     }
@@ -232,6 +245,18 @@ impl ServedDetectors {
             blip2itm: client(&config.blip2itm_url)?,
             config,
         })
+    }
+
+    /// The configured servers with their names ("GroundingDINO", "MobileSAM", "BLIP-2 ITM").
+    pub fn servers(&self) -> Vec<(&'static str, &JsonClient)> {
+        [
+            ("GroundingDINO", &self.grounding_dino),
+            ("MobileSAM", &self.mobile_sam),
+            ("BLIP-2 ITM", &self.blip2itm),
+        ]
+        .into_iter()
+        .filter_map(|(name, client)| client.as_ref().map(|c| (name, c)))
+        .collect()
     }
 
     /// The settings in force.
@@ -347,7 +372,8 @@ mod tests {
 
     #[test]
     fn grounding_dino_boxes_are_scaled_to_pixels() {
-        let body = json!({"boxes": [[0.1, 0.2, 0.5, 1.2]], "logits": [0.6], "phrases": ["chair"]});
+        let body =
+            json!({"boxes": [[0.1, 0.2, 0.5, 1.005]], "logits": [0.6], "phrases": ["chair"]});
         let d = parse_grounding_dino(&body, 640, 480).unwrap();
         assert_eq!(d.len(), 1);
         assert_eq!(d[0].box_px, PixelBox::new(64.0, 96.0, 320.0, 480.0));
@@ -362,6 +388,8 @@ mod tests {
             json!({"boxes": [[0.1, 0.2, 0.5, 0.6]], "logits": [], "phrases": ["chair"]}),
             json!({"boxes": [[0.1, 0.2, 0.5, 0.6]], "logits": ["x"], "phrases": ["chair"]}),
             json!({"logits": [], "phrases": []}),
+            json!({"boxes": [[0.1, 0.2, 0.5, 1.2]], "logits": [0.6], "phrases": ["chair"]}),
+            json!({"boxes": [[0.1, 0.2, 0.5, 0.6]], "logits": [1.6], "phrases": ["chair"]}),
         ] {
             assert!(parse_grounding_dino(&bad, 10, 10).is_err(), "{bad}");
         }

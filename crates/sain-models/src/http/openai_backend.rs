@@ -143,7 +143,8 @@ fn truthy(value: &Value) -> Option<bool> {
 fn unit_score(value: &Value) -> Option<f32> {
     let x = number(value)?;
     let x = if x > 1.0 && x <= 100.0 { x / 100.0 } else { x };
-    Some(x.clamp(0.0, 1.0) as f32)
+    // Out of range is an unusable answer (retried, then the fallback), never clamped.
+    (0.0..=1.0).contains(&x).then_some(x as f32)
 }
 
 /// How a map of per-room numbers is read.
@@ -621,8 +622,8 @@ mod tests {
         assert_eq!(number(&json!("85%")), Some(85.0));
         assert_eq!(number(&json!(null)), None);
         assert_eq!(unit_score(&json!(85)), Some(0.85));
-        assert_eq!(unit_score(&json!(-3)), Some(0.0));
-        assert_eq!(unit_score(&json!(500)), Some(1.0));
+        assert_eq!(unit_score(&json!(-3)), None);
+        assert_eq!(unit_score(&json!(500)), None);
         assert_eq!(truthy(&json!("Yes")), Some(true));
         assert_eq!(truthy(&json!(0)), Some(false));
         assert_eq!(truthy(&json!("perhaps")), None);

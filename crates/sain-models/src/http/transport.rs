@@ -183,6 +183,20 @@ impl fmt::Debug for JsonClient {
     }
 }
 
+thread_local! {
+    /// Set while [`bypassing_cache`] runs on this thread.
+    static CACHE_BYPASS: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs `f` with this thread's requests skipping the cache lookup (their replies still
+/// replace the cached entry), so that a retry of an unusable answer asks the server again.
+pub fn bypassing_cache<T>(f: impl FnOnce() -> T) -> T {
+    let before = CACHE_BYPASS.with(|b| b.replace(true));
+    let out = f();
+    CACHE_BYPASS.with(|b| b.set(before));
+    out
+}
+
 /// Joins a base URL and a path with exactly one slash (an empty path keeps the base).
 pub fn join_url(base_url: &str, path: &str) -> String {
     let base = base_url.trim_end_matches('/');
@@ -333,7 +347,12 @@ impl JsonClient {
         self.count(|s| s.calls += 1);
         let url = join_url(&self.base_url, path);
         let key = (self.config.cache_capacity > 0).then(|| request_key("POST", &url, body));
-        if let Some(hit) = key.as_deref().and_then(|k| self.cache.get(k)) {
+        let bypass = CACHE_BYPASS.with(std::cell::Cell::get);
+        if let Some(hit) = key
+            .as_deref()
+            .filter(|_| !bypass)
+            .and_then(|k| self.cache.get(k))
+        {
             self.count(|s| s.cache_hits += 1);
             return Ok(JsonReply {
                 body: hit,
@@ -387,6 +406,22 @@ impl JsonClient {
                 self.count(|s| s.failures += 1);
                 Err(error)
             }
+        }
+    }
+
+    /// Reaches the server once (a GET of the base URL, no retries, no API key): any HTTP
+    /// answer, whatever its status, proves the server is there; a refused connection, an
+    /// unknown host or a time-out is the error.
+    pub fn reach(&self) -> Result<(), HttpError> {
+        self.reach_url(&self.base_url)
+    }
+
+    /// [`Self::reach`] for another URL served by the same settings.
+    pub fn reach_url(&self, url: &str) -> Result<(), HttpError> {
+        let _permit = self.semaphore.acquire();
+        match self.agent.get(url).call() {
+            Ok(_) => Ok(()),
+            Err(e) => Err(map_ureq_error(url, e, &self.config)),
         }
     }
 
