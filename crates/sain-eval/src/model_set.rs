@@ -681,12 +681,12 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("models.perception"), "{e}");
-        let e = parse(
-            r#"{"perception": "http", "http": {"detectors": {"grounding_dino_url": "http://a:1/g"}}}"#,
-        )
-        .validate()
-        .unwrap_err()
-        .to_string();
+        let mut c = parse(r#"{"perception": "http", "http": {"detectors": {}}}"#);
+        c.validate().unwrap();
+        if let Some(d) = c.http.detectors.as_mut() {
+            d.mobile_sam_url = None;
+        }
+        let e = c.validate().unwrap_err().to_string();
         assert!(e.contains("mobile_sam_url"), "{e}");
         let e = parse(r#"{"http": {"openai": {"base_url": "http://a:1/v1", "model": "m"}}}"#)
             .validate()

@@ -607,7 +607,7 @@ mod tests {
                 .count()
         };
         let width = fields(lines[0]);
-        assert_eq!(width, 27);
+        assert_eq!(width, 33);
         assert!(lines.iter().all(|l| fields(l) == width), "{csv}");
         assert!(
             lines[1].starts_with("sain-d0,SAIN-D0,\"(0,0,0)\",3,0,"),
