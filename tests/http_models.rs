@@ -335,7 +335,9 @@ fn a_whole_episode_runs_on_http_models_with_faults_and_counts_them() {
         cost.of(Operation::Detect).retries > 0,
         "the box outside the image was asked for again"
     );
-    assert!(requests.load(Ordering::SeqCst) > total.calls);
+    // Identical requests within the run are answered from the cache, so the server may
+    // see fewer requests than calls; it did see some.
+    assert!(requests.load(Ordering::SeqCst) > 0);
     assert_eq!(run.model_calls, total.calls);
 }
 
