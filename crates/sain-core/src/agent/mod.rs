@@ -24,14 +24,22 @@
 //! The baselines stop at the first detection of the category: every detector proposal that
 //! lands in the object map is confirmed.
 
+mod answers;
 pub mod budget;
 pub mod candidates;
 pub mod config;
 pub mod dialogue;
+mod episode;
+mod execution;
 pub mod exploration;
+mod frame_update;
 pub mod motion;
 pub mod presets;
+mod question_policy;
+mod route_fallback;
 pub mod sain_agent;
+#[cfg(test)]
+mod test_support;
 pub mod trace;
 
 pub use budget::{QuestionBudget, QuestionLedger};
