@@ -20,8 +20,8 @@ VLM (``vlm=``): ``label_room``, ``verify_region``, ``describe_candidate``,
 ``judge_candidate``, called as ``method(rgb, request)``.
 
 Language (``language=``): ``answer_to_facts``, ``verification_triples``, ``refine_evidence``,
-``similarity``, ``match_route``, ``phrase_question``, ``room_relevance``, called as
-``method(request)``.
+``similarity``, ``match_route``, ``parse_route_intent``, ``phrase_question``,
+``room_relevance``, called as ``method(request)``.
 
 Errors: ``TimeoutError`` becomes a timeout, ``ConnectionError`` an unreachable server,
 ``NotImplementedError`` an unsupported operation, ``ValueError``/``TypeError`` invalid input,

@@ -18,9 +18,9 @@ use sain_models::{
     ImageTextScore, ImageTextScoreRequest, JudgeRequest, Language, MarkedRegion, ModelError,
     ModelSet, Operation, PathCues, PathDescription, Perception, PhrasedQuestion, PixelBox,
     QuestionRequest, RefineRequest, RefinedEvidence, RegionVerification, RegionVerificationRequest,
-    RoomLabelRequest, RoomLabelling, RoomRelevance, RoomRelevanceRequest, RouteMatch,
-    RouteMatchRequest, Segmentation, SegmentationRequest, SimilarityRequest, SimilarityScore,
-    TargetFacts, TriplesRequest, VerificationTriples, Vlm,
+    RoomLabelRequest, RoomLabelling, RoomRelevance, RoomRelevanceRequest, RouteIntent,
+    RouteIntentRequest, RouteMatch, RouteMatchRequest, Segmentation, SegmentationRequest,
+    SimilarityRequest, SimilarityScore, TargetFacts, TriplesRequest, VerificationTriples, Vlm,
 };
 use sain_perception_sim::{FrameTruth, SimPerception};
 use sain_sim::episode::{generate_episodes, Episode};
@@ -264,6 +264,9 @@ impl Language for Unavailable {
     }
     fn match_route(&self, _: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
         unavailable(Operation::MatchRoute)
+    }
+    fn parse_route_intent(&self, _: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
+        unavailable(Operation::ParseRouteIntent)
     }
     fn phrase_question(&self, _: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
         unavailable(Operation::PhraseQuestion)
@@ -520,6 +523,10 @@ impl Samples {
                 current_room: Some("living room".into()),
                 target: Some(category.clone()),
             }),
+            Operation::ParseRouteIntent => json!(RouteIntentRequest {
+                answer: "Turn left, walk about 3 meters, then turn right into the kitchen.".into(),
+                current_room: Some("living room".into()),
+            }),
             Operation::PhraseQuestion => json!(QuestionRequest {
                 kind: QuestionKind::Information,
                 category: category.clone(),
@@ -582,7 +589,7 @@ impl Samples {
 }
 
 /// The order of `models check`: every operation, each after those whose results it uses.
-const CHECK_ORDER: [Operation; 14] = [
+const CHECK_ORDER: [Operation; 15] = [
     Operation::ImageTextScore,
     Operation::Detect,
     Operation::Segment,
@@ -595,6 +602,7 @@ const CHECK_ORDER: [Operation; 14] = [
     Operation::RefineEvidence,
     Operation::Similarity,
     Operation::MatchRoute,
+    Operation::ParseRouteIntent,
     Operation::PhraseQuestion,
     Operation::RoomRelevance,
 ];
@@ -738,6 +746,12 @@ fn dispatch(
                 &r,
                 format!("path {}: {}", r.path_id, shorten(&r.reason, 45)),
             )
+        }
+        Operation::ParseRouteIntent => {
+            let r = models
+                .language
+                .parse_route_intent(&parse(operation, input)?)?;
+            done(&r, shorten(&r.summary(), 60))
         }
         Operation::PhraseQuestion => {
             let r = models.language.phrase_question(&parse(operation, input)?)?;
@@ -946,6 +960,7 @@ fn parse_request(operation: Operation, input: &Value) -> Result<(), String> {
         Operation::RefineEvidence => is::<RefineRequest>(input),
         Operation::Similarity => is::<SimilarityRequest>(input),
         Operation::MatchRoute => is::<RouteMatchRequest>(input),
+        Operation::ParseRouteIntent => is::<RouteIntentRequest>(input),
         Operation::PhraseQuestion => is::<QuestionRequest>(input),
         Operation::RoomRelevance => is::<RoomRelevanceRequest>(input),
     }

@@ -50,6 +50,8 @@ pub struct AgentRun {
     pub log: EpisodeLog,
     /// Model calls made.
     pub model_calls: u64,
+    /// Times the heading fallback fired.
+    pub heading_fallbacks: u32,
     /// Per-step traces (when asked for).
     pub traces: Vec<StepTrace>,
     /// The questions with where they were asked.
@@ -159,6 +161,7 @@ pub fn run_agent(
     Ok(AgentRun {
         log: world.log().clone(),
         model_calls: meter.snapshot().total().calls,
+        heading_fallbacks: agent.heading_fallbacks(),
         traces,
         questions: agent.questions().to_vec(),
         agent,
@@ -184,5 +187,6 @@ pub fn run_agent_episode(
     Ok(crate::batch::EpisodeRun {
         log: run.log,
         model_calls: run.model_calls,
+        heading_fallbacks: run.heading_fallbacks,
     })
 }

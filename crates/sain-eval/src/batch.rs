@@ -22,6 +22,8 @@ pub struct EpisodeRun {
     pub log: EpisodeLog,
     /// Model calls the agent made.
     pub model_calls: u64,
+    /// Times the agent's heading fallback fired (0 for runners without one).
+    pub heading_fallbacks: u32,
 }
 
 /// Why one episode run failed.
@@ -225,6 +227,7 @@ mod tests {
                     collisions: 0,
                 },
                 model_calls: variant.len() as u64,
+                heading_fallbacks: 0,
             })
         }
     }

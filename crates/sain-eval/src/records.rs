@@ -98,6 +98,10 @@ pub struct EpisodeRecord {
     pub collisions: u32,
     /// Model calls the agent made (0 for runners without models).
     pub model_calls: u64,
+    /// Times the agent's heading fallback replaced the route matcher's choice (0 for runners
+    /// without one; absent in records written before it was counted).
+    #[serde(default)]
+    pub heading_fallbacks: u32,
     /// Wall time of the run, milliseconds (the only field that differs between repeated runs).
     pub wall_ms: u64,
     /// The question/answer pairs.
@@ -142,6 +146,7 @@ impl EpisodeRecord {
             path_length_m: scored.path_length_m,
             collisions: scored.collisions,
             model_calls: run.model_calls,
+            heading_fallbacks: run.heading_fallbacks,
             wall_ms,
             dialogue: run.log.dialogue.clone(),
         })

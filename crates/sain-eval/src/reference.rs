@@ -116,6 +116,7 @@ impl EpisodeRunner for ExpertRunner {
         Ok(EpisodeRun {
             log: world.log().clone(),
             model_calls: 0,
+            heading_fallbacks: 0,
         })
     }
 }

@@ -49,6 +49,7 @@ pub(crate) fn record(variant: &str, episode_id: &str, success: bool) -> EpisodeR
         path_length_m: 6.25,
         collisions: 2,
         model_calls: 40,
+        heading_fallbacks: 1,
         wall_ms: 123,
         dialogue: vec![DialogueTurn {
             step_index: 3,

@@ -285,6 +285,12 @@ impl<B: Language> Language for Counted<B> {
         self.timed(Operation::MatchRoute, |b| b.match_route(request))
     }
 
+    fn parse_route_intent(&self, request: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
+        self.timed(Operation::ParseRouteIntent, |b| {
+            b.parse_route_intent(request)
+        })
+    }
+
     fn phrase_question(&self, request: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
         self.timed(Operation::PhraseQuestion, |b| b.phrase_question(request))
     }
@@ -336,6 +342,11 @@ mod tests {
         fn match_route(&self, _: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
             Err(ModelError::Unsupported {
                 operation: Operation::MatchRoute,
+            })
+        }
+        fn parse_route_intent(&self, _: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
+            Err(ModelError::Unsupported {
+                operation: Operation::ParseRouteIntent,
             })
         }
         fn phrase_question(&self, _: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {

@@ -259,6 +259,11 @@ mod tests {
                 operation: Operation::MatchRoute,
             })
         }
+        fn parse_route_intent(&self, _: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
+            Err(ModelError::Unsupported {
+                operation: Operation::ParseRouteIntent,
+            })
+        }
         fn phrase_question(&self, _: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
             Err(ModelError::Unsupported {
                 operation: Operation::PhraseQuestion,

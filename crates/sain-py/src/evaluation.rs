@@ -111,6 +111,8 @@ impl PyRunWriter {
         let run = EpisodeRun {
             log: env.episode_log()?,
             model_calls,
+            // A Python agent reports no heading fallbacks.
+            heading_fallbacks: 0,
         };
         let record =
             EpisodeRecord::from_run(name, episode, &run, wall_ms, &SuccessConfig::default())

@@ -27,9 +27,9 @@ use sain_models::{
     Detection, DetectionRequest, Detections, FrameRef, ImageTextScore, ImageTextScoreRequest,
     JudgeRequest, Language, ModelError, Operation, Perception, PhrasedQuestion, PixelBox,
     QuestionRequest, RefineRequest, RefinedEvidence, RegionVerification, RegionVerificationRequest,
-    RoomLabelRequest, RoomLabelling, RoomRelevance, RoomRelevanceRequest, RouteMatch,
-    RouteMatchRequest, Segmentation, SegmentationRequest, SimilarityRequest, SimilarityScore,
-    TargetFacts, TriplesRequest, VerificationTriples, Vlm,
+    RoomLabelRequest, RoomLabelling, RoomRelevance, RoomRelevanceRequest, RouteIntent,
+    RouteIntentRequest, RouteMatch, RouteMatchRequest, Segmentation, SegmentationRequest,
+    SimilarityRequest, SimilarityScore, TargetFacts, TriplesRequest, VerificationTriples, Vlm,
 };
 use serde::de::DeserializeOwned;
 use serde::Serialize;
@@ -501,6 +501,12 @@ impl Language for PythonLanguage {
         RouteMatch
     );
     language_op!(
+        parse_route_intent,
+        Operation::ParseRouteIntent,
+        RouteIntentRequest,
+        RouteIntent
+    );
+    language_op!(
         phrase_question,
         Operation::PhraseQuestion,
         QuestionRequest,
@@ -532,6 +538,9 @@ impl Language for SharedLanguage {
     }
     fn match_route(&self, r: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
         self.0.match_route(r)
+    }
+    fn parse_route_intent(&self, r: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
+        self.0.parse_route_intent(r)
     }
     fn phrase_question(&self, r: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
         self.0.phrase_question(r)

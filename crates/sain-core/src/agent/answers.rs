@@ -6,10 +6,12 @@
 //!   to it); an answer that is neither yes nor no changes nothing.
 //! - A route answer is grounded on a freshly built graph map: the matcher's path `p*`, or a
 //!   corridor along the stated heading ([`super::route_fallback`]), becomes a route session
-//!   with its corridor (the route mask) and history corridor (the history field).
+//!   with its corridor (the route mask) and history corridor (the history field). The
+//!   answer's intent ([`sain_models::Language::parse_route_intent`]) gives the ranking hints
+//!   and the stated heading; a failed parse is "no intent" (no hints, no heading).
 
 use glam::DVec2;
-use sain_models::{CandidateLabel, ModelSet};
+use sain_models::{CandidateLabel, ModelSet, RouteIntentRequest};
 use sain_types::{Observation, QuestionKind};
 
 use super::config::AgentConfig;
@@ -19,8 +21,7 @@ use super::route_fallback::{choose_route, heading_corridor, RouteChoice};
 use super::trace::AnswerEffect;
 use crate::maps::{ObstacleMap, TopologicalGraph};
 use crate::route::heading::{stated_heading, HEADING_PATH_ID};
-use crate::route::{ground_route_answer, RouteContext};
-use sain_models::builtin::lexicon::Lexicon;
+use crate::route::{ground_route_answer, RouteContext, RouteHints};
 
 /// Turns an answer into state: facts, a route session, or a candidate label.
 pub(super) fn compile_answer(
@@ -59,7 +60,7 @@ pub(super) fn compile_answer(
                 label,
             })
         }
-        QuestionKind::Route => compile_route_answer(ep, config, models, answer, obs),
+        QuestionKind::Route => compile_route_answer(ep, config, models, answer, obs, errors),
     }
 }
 
@@ -71,6 +72,7 @@ fn compile_route_answer(
     models: &ModelSet,
     answer: &str,
     obs: &Observation,
+    errors: &mut Vec<String>,
 ) -> Option<AnswerEffect> {
     let pose = &obs.odom_pose;
     let Some(free) = ep.maps.obstacles.navigable_window(2) else {
@@ -87,12 +89,28 @@ fn compile_route_answer(
     let obstacles = &ep.maps.obstacles;
     let novelty = |p: DVec2| -> f64 { unexplored_fraction(obstacles, p, 1.5) };
     let current_room = room_name(pose.position_m);
+    // The answer's intent, as the language model reads it: ranking hints and the stated
+    // heading. A failure reads as "no intent".
+    let intent = match models.language.parse_route_intent(&RouteIntentRequest {
+        answer: answer.to_string(),
+        current_room: current_room.clone(),
+    }) {
+        Ok(intent) => Some(intent),
+        Err(e) => {
+            errors.push(format!("parse_route_intent: {e}"));
+            None
+        }
+    };
+    let hints = intent
+        .as_ref()
+        .map(RouteHints::from_intent)
+        .unwrap_or_default();
     let context = RouteContext {
         rooms: Some(&room_name),
         progress: Some(&novelty),
         current_room: current_room.as_deref(),
         target_category: ep.dialogue.facts.category.as_deref(),
-        hints: None,
+        hints: Some(&hints),
     };
     let grounding = ground_route_answer(
         &graph,
@@ -103,18 +121,16 @@ fn compile_route_answer(
         &config.route,
     );
     ep.maps.graph = Some(graph);
-    // The answer's first heading decides when no graph path agrees with it.
-    let stated = if config.dialogue.heading_fallback {
-        stated_heading(&Lexicon::new(), answer)
-    } else {
-        None
-    };
-    let (path, reason) = match choose_route(grounding, stated) {
+    let stated = intent.as_ref().and_then(stated_heading);
+    let (path, reason) = match choose_route(grounding, stated, config.route.heading_fallback) {
         RouteChoice::Matched { path, reason } => (path, reason),
-        RouteChoice::AlongHeading { heading, reason } => (
-            heading_corridor(&heading, &ep.maps.obstacles, pose, &config.route),
-            reason,
-        ),
+        RouteChoice::AlongHeading { heading, reason } => {
+            ep.heading_fallbacks += 1;
+            (
+                heading_corridor(&heading, &ep.maps.obstacles, pose, &config.route),
+                reason,
+            )
+        }
         RouteChoice::Ungrounded { reason } => {
             return Some(AnswerEffect::RouteUngrounded { reason })
         }

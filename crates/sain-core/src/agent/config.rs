@@ -57,10 +57,6 @@ pub struct DialogueConfig {
     /// A route session not completed within `2 x corridor length / step + this` counted
     /// steps expires (its end may be unreachable).
     pub route_session_slack_steps: u32,
-    /// When the matcher's path does not start the way the answer says (the graph covers
-    /// explored space only), use a straight corridor along the stated heading instead.
-    /// An addition to the paper's grounding; `false` keeps p* as the matcher chose it.
-    pub heading_fallback: bool,
 }
 
 impl Default for DialogueConfig {
@@ -75,7 +71,6 @@ impl Default for DialogueConfig {
             route_min_gap_steps: 15,
             route_waits_for_session_end: true,
             route_session_slack_steps: 20,
-            heading_fallback: true,
         }
     }
 }

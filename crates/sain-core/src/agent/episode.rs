@@ -40,6 +40,8 @@ pub(super) struct Episode {
     pub start_question_tried: bool,
     /// Whether the agent has stopped.
     pub stopped: bool,
+    /// Times the heading fallback replaced the matcher's choice or a failed grounding.
+    pub heading_fallbacks: u32,
 }
 
 impl Episode {
@@ -75,6 +77,7 @@ impl Episode {
             trajectory_in_odom_m: Vec::new(),
             start_question_tried: false,
             stopped: false,
+            heading_fallbacks: 0,
         })
     }
 }

@@ -2,6 +2,7 @@
 
 use super::budget::QuestionBudget;
 use super::config::{AgentConfig, Policy, VerifierKind};
+use crate::route::HeadingFallback;
 
 /// A named variant and what it is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -15,7 +16,7 @@ pub struct Preset {
 }
 
 /// Every preset, in the order of the paper's tables.
-pub const PRESETS: [Preset; 14] = [
+pub const PRESETS: [Preset; 15] = [
     Preset {
         name: "fbe",
         label: "FBE",
@@ -86,6 +87,11 @@ pub const PRESETS: [Preset; 14] = [
         name: "no-vqa-filter",
         label: "w/o VQA Filter",
         summary: "SAIN-D without the entropy-aware VQA gate",
+    },
+    Preset {
+        name: "sain-d-paper",
+        label: "SAIN-D (paper grounding)",
+        summary: "SAIN-D with the paper's route grounding: the matcher's choice alone, no heading fallback",
     },
 ];
 
@@ -158,6 +164,11 @@ pub fn preset_config(name: &str) -> Result<AgentConfig, UnknownPreset> {
             c.perception.gate = None;
             c
         }
+        "sain-d-paper" => {
+            let mut c = sain_d();
+            c.route.heading_fallback = HeadingFallback::Off;
+            c
+        }
         _ => {
             return Err(UnknownPreset {
                 name: name.to_string(),
@@ -212,6 +223,17 @@ mod tests {
             .gate
             .is_none());
         assert_eq!(preset_config("fbe").unwrap().policy, Policy::Fbe);
+        assert_eq!(
+            preset_config("sain-d").unwrap().route.heading_fallback,
+            HeadingFallback::WhenMatcherDisagrees
+        );
+        assert_eq!(
+            preset_config("sain-d-paper")
+                .unwrap()
+                .route
+                .heading_fallback,
+            HeadingFallback::Off
+        );
         assert_eq!(
             preset_config("no-similarity-verifier")
                 .unwrap()

@@ -2,21 +2,23 @@
 //!
 //! The paper's grounding opens a session on the matcher's choice `p*`. The graph map covers
 //! explored space only, so "walk straight ahead into the kitchen" may point where no graph
-//! edge leads yet. With the answer's first heading at hand (when the heading fallback is
-//! on), [`choose_route`] decides:
+//! edge leads yet. With the answer's first heading at hand, [`choose_route`] decides by the
+//! [`HeadingFallback`] setting:
 //!
-//! 1. grounding failed and no heading: no session ([`RouteChoice::Ungrounded`]);
-//! 2. grounding failed with a heading: a straight corridor along it;
-//! 3. the matcher's path starts another way than the stated heading: a corridor along the
-//!    heading;
-//! 4. otherwise (the path agrees, or its start is unknown): the matcher's path.
+//! 1. grounding failed and no heading, or the fallback is off: no session
+//!    ([`RouteChoice::Ungrounded`]);
+//! 2. grounding failed with a heading (any setting but `off`): a straight corridor along it;
+//! 3. the matcher's path starts another way than the stated heading
+//!    (`when_matcher_disagrees` only): a corridor along the heading;
+//! 4. otherwise (the path agrees, its start is unknown, or the setting keeps it): the
+//!    matcher's path.
 
 use glam::DVec2;
 use sain_types::Pose2;
 
 use crate::maps::ObstacleMap;
 use crate::route::heading::{agrees_with, heading_path, StatedHeading};
-use crate::route::{Grounding, PathProposal, RouteConfig, RouteError};
+use crate::route::{Grounding, HeadingFallback, PathProposal, RouteConfig, RouteError};
 
 /// The path a route answer opens a session on.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,10 +45,11 @@ pub(super) enum RouteChoice {
 }
 
 /// Decides between the matcher's path and a corridor along the stated heading (see the
-/// module docs); `stated` is `None` when the answer states no heading or the fallback is off.
+/// module docs); `stated` is `None` when the answer states no heading.
 pub(super) fn choose_route(
     grounding: Result<Grounding, RouteError>,
     stated: Option<StatedHeading>,
+    setting: HeadingFallback,
 ) -> RouteChoice {
     match (grounding, stated) {
         (Ok(g), stated) => {
@@ -55,7 +58,8 @@ pub(super) fn choose_route(
                 .and_then(|d| d.cues.as_ref())
                 .map(|c| c.initial_turn_rad);
             match (stated, path_turn) {
-                (Some(s), Some(t)) if !agrees_with(&s, t) => RouteChoice::AlongHeading {
+                (Some(s), Some(t)) if setting.when_matcher_disagrees() && !agrees_with(&s, t) => {
+                    RouteChoice::AlongHeading {
                     heading: s,
                     reason: format!(
                         "no graph path starts the stated way ({}, {:.0} deg; the matcher's pick turns {:.0} deg): a corridor along the stated heading",
@@ -63,18 +67,19 @@ pub(super) fn choose_route(
                         s.turn_rad.to_degrees(),
                         t.to_degrees()
                     ),
-                },
+                    }
+                }
                 _ => RouteChoice::Matched {
                     path: g.selected,
                     reason: g.reason,
                 },
             }
         }
-        (Err(e), Some(s)) => RouteChoice::AlongHeading {
+        (Err(e), Some(s)) if setting.when_ungrounded() => RouteChoice::AlongHeading {
             heading: s,
             reason: format!("{e}: a corridor along the stated heading"),
         },
-        (Err(e), None) => RouteChoice::Ungrounded {
+        (Err(e), _) => RouteChoice::Ungrounded {
             reason: e.to_string(),
         },
     }
@@ -120,9 +125,11 @@ mod tests {
     use crate::maps::{NodeId, ObstacleMapConfig};
     use crate::route::heading::HEADING_PATH_ID;
     use crate::route::{BranchId, PathEnd, PathId, RouteHints};
-    use sain_models::builtin::route::Heading;
+    use sain_models::Heading;
     use sain_models::{PathCues, PathDescription};
     use std::f64::consts::FRAC_PI_2;
+
+    const DEFAULT: HeadingFallback = HeadingFallback::WhenMatcherDisagrees;
 
     /// A grounding whose selected path (id 3) starts with `initial_turn_rad`, or with unknown
     /// cues when `None`.
@@ -165,7 +172,7 @@ mod tests {
 
     #[test]
     fn a_failed_grounding_without_a_heading_opens_no_session() {
-        let choice = choose_route(Err(RouteError::EmptyGraph), None);
+        let choice = choose_route(Err(RouteError::EmptyGraph), None, DEFAULT);
         assert!(
             matches!(choice, RouteChoice::Ungrounded { .. }),
             "{choice:?}"
@@ -174,7 +181,7 @@ mod tests {
 
     #[test]
     fn a_failed_grounding_with_a_heading_goes_along_it() {
-        match choose_route(Err(RouteError::EmptyGraph), Some(left())) {
+        match choose_route(Err(RouteError::EmptyGraph), Some(left()), DEFAULT) {
             RouteChoice::AlongHeading { heading, reason } => {
                 assert_eq!(heading, left());
                 assert!(reason.contains("along the stated heading"), "{reason}");
@@ -186,7 +193,7 @@ mod tests {
     #[test]
     fn a_matcher_pick_that_starts_another_way_is_replaced_by_the_heading() {
         // The matcher's path goes straight; the answer says left.
-        let choice = choose_route(Ok(grounding(Some(0.0))), Some(left()));
+        let choice = choose_route(Ok(grounding(Some(0.0))), Some(left()), DEFAULT);
         assert!(
             matches!(choice, RouteChoice::AlongHeading { .. }),
             "{choice:?}"
@@ -195,7 +202,7 @@ mod tests {
 
     #[test]
     fn a_matcher_pick_that_agrees_is_kept() {
-        match choose_route(Ok(grounding(Some(1.2))), Some(left())) {
+        match choose_route(Ok(grounding(Some(1.2))), Some(left()), DEFAULT) {
             RouteChoice::Matched { path, reason } => {
                 assert_eq!(path.id, PathId(3));
                 assert_eq!(reason, "the matcher's reason");
@@ -210,9 +217,33 @@ mod tests {
             (grounding(Some(0.0)), None),
             (grounding(None), Some(left())),
         ] {
-            let choice = choose_route(Ok(g), stated);
+            let choice = choose_route(Ok(g), stated, DEFAULT);
             assert!(matches!(choice, RouteChoice::Matched { .. }), "{choice:?}");
         }
+    }
+
+    #[test]
+    fn off_keeps_the_matchers_choice_and_opens_nothing_for_a_failed_grounding() {
+        let off = HeadingFallback::Off;
+        let choice = choose_route(Ok(grounding(Some(0.0))), Some(left()), off);
+        assert!(matches!(choice, RouteChoice::Matched { .. }), "{choice:?}");
+        let choice = choose_route(Err(RouteError::EmptyGraph), Some(left()), off);
+        assert!(
+            matches!(choice, RouteChoice::Ungrounded { .. }),
+            "{choice:?}"
+        );
+    }
+
+    #[test]
+    fn when_ungrounded_falls_back_only_for_a_failed_grounding() {
+        let setting = HeadingFallback::WhenUngrounded;
+        let choice = choose_route(Ok(grounding(Some(0.0))), Some(left()), setting);
+        assert!(matches!(choice, RouteChoice::Matched { .. }), "{choice:?}");
+        let choice = choose_route(Err(RouteError::EmptyGraph), Some(left()), setting);
+        assert!(
+            matches!(choice, RouteChoice::AlongHeading { .. }),
+            "{choice:?}"
+        );
     }
 
     #[test]

@@ -188,6 +188,12 @@ impl SainAgent {
             .map_or(&[], |e| e.trajectory_in_odom_m.as_slice())
     }
 
+    /// Times the heading fallback fired in the running episode (see
+    /// [`crate::route::HeadingFallback`]).
+    pub fn heading_fallbacks(&self) -> u32 {
+        self.episode.as_ref().map_or(0, |e| e.heading_fallbacks)
+    }
+
     /// Questions asked so far, by kind.
     pub fn ledger(&self) -> super::budget::QuestionLedger {
         self.episode
@@ -219,6 +225,7 @@ impl SainAgent {
             goal: None,
             frontier_count: 0,
             model_errors: Vec::new(),
+            heading_fallbacks: 0,
         };
         if ep.stopped {
             trace.phase = Phase::Stop;
@@ -238,9 +245,11 @@ impl SainAgent {
         // 2. An answer to the last question.
         if let Some(q) = ep.dialogue.awaiting.take() {
             if let Some(answer) = &obs.answer {
+                let fallbacks_before = ep.heading_fallbacks;
                 ep.dialogue.note_answer(answer);
                 trace.answer_effect =
                     compile_answer(ep, config, models, &q, answer, obs, &mut trace.model_errors);
+                trace.heading_fallbacks = ep.heading_fallbacks - fallbacks_before;
             }
         }
         // At the episode start the information question comes before any verification.

@@ -135,4 +135,9 @@ pub struct StepTrace {
     pub frontier_count: usize,
     /// Model calls that failed this step, with the error.
     pub model_errors: Vec<String>,
+    /// Times the heading fallback fired this step (0 or 1: a route answer's corridor along
+    /// the stated heading instead of the matcher's choice, see
+    /// [`crate::route::HeadingFallback`]).
+    #[serde(default)]
+    pub heading_fallbacks: u32,
 }

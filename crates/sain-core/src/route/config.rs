@@ -33,6 +33,38 @@ impl Default for RankingWeights {
     }
 }
 
+/// When a straight corridor along the answer's first stated heading replaces the matcher's
+/// choice `p*` (an addition to the paper's grounding: the graph map covers explored space
+/// only, so "walk straight ahead into the kitchen" may point where no graph edge leads yet).
+/// Each time it fires the agent counts it (`StepTrace::heading_fallbacks`, the episode
+/// record's `heading_fallbacks`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeadingFallback {
+    /// The paper's grounding: the matcher's choice alone; an answer that cannot be grounded
+    /// opens no route session.
+    Off,
+    /// A corridor along the stated heading only when the answer cannot be grounded to a graph
+    /// path (no graph yet, or the matcher failed).
+    WhenUngrounded,
+    /// As [`HeadingFallback::WhenUngrounded`], and also when the matcher's path starts
+    /// another way than the stated heading (its initial turn falls in another heading class).
+    #[default]
+    WhenMatcherDisagrees,
+}
+
+impl HeadingFallback {
+    /// Whether a failed grounding falls back to the stated heading.
+    pub fn when_ungrounded(self) -> bool {
+        self != HeadingFallback::Off
+    }
+
+    /// Whether a matcher's path that starts another way is replaced by the stated heading.
+    pub fn when_matcher_disagrees(self) -> bool {
+        self == HeadingFallback::WhenMatcherDisagrees
+    }
+}
+
 /// Parameters of proposals, ranking, descriptions and sessions.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -74,6 +106,8 @@ pub struct RouteConfig {
     /// A session completes when the agent is within this distance of the corridor's end,
     /// metres.
     pub completion_radius_m: f64,
+    /// When a corridor along the stated heading replaces the matcher's choice.
+    pub heading_fallback: HeadingFallback,
 }
 
 impl Default for RouteConfig {
@@ -94,6 +128,7 @@ impl Default for RouteConfig {
             sample_spacing_m: 0.25,
             history_extension_m: 4.0,
             completion_radius_m: 0.75,
+            heading_fallback: HeadingFallback::default(),
         }
     }
 }

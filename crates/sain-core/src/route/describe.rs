@@ -13,7 +13,7 @@
 //! hallway -> kitchen; nodes 4 (branch) -> 5 -> 9 (branch) -> 11 (leaf); ends at a dead end`.
 
 use glam::DVec2;
-use sain_models::builtin::route::Heading;
+use sain_models::Heading;
 use sain_models::{PathCues, PathDescription};
 use sain_types::Pose2;
 
@@ -138,8 +138,7 @@ mod tests {
     use super::*;
     use crate::route::proposals::tests::{branch_node, t_junction};
     use crate::route::propose_paths;
-    use sain_models::builtin::lexicon::Lexicon;
-    use sain_models::builtin::route::summarise_path;
+    use sain_models::{BuiltinLanguage, Language, RouteIntentRequest};
     use std::f64::consts::{FRAC_PI_2, PI};
 
     #[test]
@@ -160,7 +159,7 @@ mod tests {
         let config = RouteConfig::default();
         let paths = propose_paths(&graph, start, &config).unwrap();
         let rooms = |p: DVec2| Some(if p.y > 2.0 { "bedroom" } else { "hallway" }.to_string());
-        let lexicon = Lexicon::new();
+        let language = BuiltinLanguage::new();
         let mut seen = Vec::new();
         for p in &paths {
             let d = describe_path(p, &pose, Some(&rooms), &config);
@@ -207,12 +206,13 @@ mod tests {
                 .text
                 .contains(&format!("rooms {}", want_rooms.join(" -> "))));
             // The text alone gives the matcher the same initial class.
-            let text_only = PathDescription {
-                cues: None,
-                ..d.clone()
-            };
-            let summary = summarise_path(&lexicon, &text_only);
-            assert_eq!(summary.initial, Some(expected), "{}", d.text);
+            let read = language
+                .parse_route_intent(&RouteIntentRequest {
+                    answer: d.text.clone(),
+                    current_room: None,
+                })
+                .unwrap();
+            assert_eq!(read.initial, Some(expected), "{}", d.text);
             seen.push(expected);
         }
         seen.sort_by_key(|h| h.name());
@@ -312,7 +312,12 @@ mod tests {
         assert!(cues.turns_rad[0] > 1.0);
         assert!(d.text.contains("; then left "), "{}", d.text);
         assert!(cues.rooms.is_empty() && !d.text.contains("rooms"));
-        let summary = summarise_path(&Lexicon::new(), &PathDescription { cues: None, ..d });
-        assert_eq!(summary.later_turns, vec![Heading::Left]);
+        let read = BuiltinLanguage::new()
+            .parse_route_intent(&RouteIntentRequest {
+                answer: d.text,
+                current_room: None,
+            })
+            .unwrap();
+        assert_eq!(read.later_turns, vec![Heading::Left]);
     }
 }

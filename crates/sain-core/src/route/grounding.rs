@@ -6,8 +6,7 @@
 //! and lets the matcher pick one (`p* = argmax_k LMMatch(alpha_t, phi(p_k))`). Any error
 //! means "no grounding": the agent goes on without a route prior.
 
-use sain_models::builtin::lexicon::Lexicon;
-use sain_models::{Language, PathDescription, RouteMatchRequest};
+use sain_models::{Language, PathDescription, RouteIntentRequest, RouteMatchRequest};
 use sain_types::Pose2;
 use serde::{Deserialize, Serialize};
 
@@ -27,7 +26,8 @@ pub struct RouteContext<'a> {
     pub current_room: Option<&'a str>,
     /// The target category, for the matcher's room-level plausibility.
     pub target_category: Option<&'a str>,
-    /// Ranking hints; read from the answer with the built-in route rules when `None`.
+    /// Ranking hints; read from the answer's intent ([`Language::parse_route_intent`] of the
+    /// matcher) when `None`, none if that fails.
     pub hints: Option<&'a RouteHints>,
 }
 
@@ -118,7 +118,13 @@ pub fn ground_route_answer(
     let proposals = propose_paths(graph, start_node, config)?;
     let hints = match context.hints {
         Some(h) => h.clone(),
-        None => RouteHints::from_answer(&Lexicon::new(), answer_text),
+        None => matcher
+            .parse_route_intent(&RouteIntentRequest {
+                answer: answer_text.to_string(),
+                current_room: context.current_room.map(str::to_string),
+            })
+            .map(|intent| RouteHints::from_intent(&intent))
+            .unwrap_or_default(),
     };
     let (ranked, shortlist) = rank_and_select(proposals, &hints, context.progress, config);
     let descriptions: Vec<PathDescription> = shortlist
@@ -327,8 +333,8 @@ mod tests {
         assert!(g.shortlist.len() <= 2 * branches.len());
         let cues = g.selected_description().unwrap().cues.clone().unwrap();
         assert_eq!(
-            sain_models::builtin::route::Heading::of_angle(cues.initial_turn_rad),
-            sain_models::builtin::route::Heading::Right
+            sain_models::Heading::of_angle(cues.initial_turn_rad),
+            sain_models::Heading::Right
         );
         assert_eq!(g.hints.target_length_m, Some(3.0));
     }

@@ -2,13 +2,12 @@
 //! fits (the graph covers explored space only, so "walk straight ahead into the kitchen" may
 //! point where no edge leads yet).
 //!
-//! The first heading is read with the route matcher's own parser
-//! ([`sain_models::builtin::route::route_intent`]): the word decides the class ("turn about
+//! The first heading comes from the answer's intent as the language model reads it
+//! ([`sain_models::Language::parse_route_intent`]): the word decides the class ("turn about
 //! 20 degrees to your left" is a left turn), the stated angle the direction.
 
 use glam::DVec2;
-use sain_models::builtin::lexicon::Lexicon;
-use sain_models::builtin::route::{parse_cues, route_intent, Heading, RouteCue};
+use sain_models::{Heading, RouteIntent};
 use sain_types::Pose2;
 
 use super::proposals::{BranchId, PathEnd, PathId, PathProposal};
@@ -38,31 +37,17 @@ pub struct StatedHeading {
     pub first_leg_m: Option<f64>,
 }
 
-/// The first heading of a route answer, or `None` when the answer states no direction.
-pub fn stated_heading(lexicon: &Lexicon, answer: &str) -> Option<StatedHeading> {
-    let intent = route_intent(lexicon, answer, None);
+/// The first heading of a route answer's intent, or `None` when it states no direction.
+pub fn stated_heading(intent: &RouteIntent) -> Option<StatedHeading> {
     let heading = intent.initial?;
     let turn_rad = match intent.initial_angle_rad {
         Some(a) if a.is_finite() && heading != Heading::Straight => a,
         _ => default_turn_rad(heading),
     };
-    // The first leg: distances after the initial turn, up to the next turn.
-    let mut first_leg = 0.0;
-    let mut walked = false;
-    for cue in parse_cues(lexicon, answer) {
-        match cue {
-            RouteCue::Distance { metres } if metres.is_finite() && metres > 0.0 => {
-                first_leg += metres;
-                walked = true;
-            }
-            RouteCue::Turn { .. } if walked => break,
-            _ => {}
-        }
-    }
     Some(StatedHeading {
         heading,
         turn_rad,
-        first_leg_m: walked.then_some(first_leg),
+        first_leg_m: intent.first_leg_m.filter(|d| d.is_finite() && *d > 0.0),
     })
 }
 
@@ -89,33 +74,38 @@ pub fn heading_path(pose: &Pose2, turn_rad: f64, length_m: f64) -> PathProposal 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use sain_models::{BuiltinLanguage, Language, RouteIntentRequest};
+
+    /// The first heading of `answer` as the built-in language model reads it.
+    fn stated(answer: &str) -> Option<StatedHeading> {
+        let intent = BuiltinLanguage::new()
+            .parse_route_intent(&RouteIntentRequest {
+                answer: answer.into(),
+                current_room: None,
+            })
+            .unwrap();
+        stated_heading(&intent)
+    }
 
     #[test]
     fn the_first_heading_follows_the_words() {
-        let l = Lexicon::new();
-        let s = stated_heading(&l, "Turn left about 70 degrees, then walk 2 meters").unwrap();
+        let s = stated("Turn left about 70 degrees, then walk 2 meters").unwrap();
         assert_eq!(s.heading, Heading::Left);
         assert!((s.turn_rad - 70f64.to_radians()).abs() < 1e-6, "{s:?}");
         assert_eq!(s.first_leg_m, Some(2.0));
         // A small stated angle keeps the class of the word.
-        let s =
-            stated_heading(&l, "Turn about 20 degrees to your left, then walk 3 meters").unwrap();
+        let s = stated("Turn about 20 degrees to your left, then walk 3 meters").unwrap();
         assert_eq!(s.heading, Heading::Left);
-        let s =
-            stated_heading(&l, "Walk straight ahead about 3.5 meters into the kitchen").unwrap();
+        let s = stated("Walk straight ahead about 3.5 meters into the kitchen").unwrap();
         assert_eq!((s.heading, s.turn_rad), (Heading::Straight, 0.0));
         // Walking first makes the first move straight; the first leg stops at the turn.
-        let s = stated_heading(
-            &l,
-            "Walk 2 meters, then turn right and walk about 1.5 meters",
-        )
-        .unwrap();
+        let s = stated("Walk 2 meters, then turn right and walk about 1.5 meters").unwrap();
         assert_eq!(s.heading, Heading::Straight);
         assert_eq!(s.first_leg_m, Some(2.0));
-        let s = stated_heading(&l, "Turn around and go into the kitchen").unwrap();
+        let s = stated("Turn around and go into the kitchen").unwrap();
         assert_eq!(s.heading, Heading::Around);
         assert!(s.turn_rad.abs() > 2.5);
-        assert!(stated_heading(&l, "It is in the kitchen").is_none());
+        assert!(stated("It is in the kitchen").is_none());
     }
 
     #[test]

@@ -26,7 +26,7 @@ pub mod ranking;
 pub mod session;
 pub mod turns;
 
-pub use config::{RankingWeights, RouteConfig};
+pub use config::{HeadingFallback, RankingWeights, RouteConfig};
 pub use corridor::Corridor;
 pub use describe::{describe_path, initial_turn_rad, room_trace, RoomLookup};
 pub use error::RouteError;

@@ -17,8 +17,7 @@
 use std::collections::BTreeMap;
 
 use glam::DVec2;
-use sain_models::builtin::lexicon::Lexicon;
-use sain_models::builtin::route::{route_intent, Heading};
+use sain_models::{Heading, RouteIntent};
 use serde::{Deserialize, Serialize};
 
 use super::polyline::{polyline_length_m, resample};
@@ -81,15 +80,14 @@ impl TurnDirection {
 }
 
 impl RouteHints {
-    /// Reads the stated distance and later turns of an answer with the built-in route rules
-    /// (text only; the same cues the built-in matcher reads).
-    pub fn from_answer(lexicon: &Lexicon, answer: &str) -> Self {
-        let intent = route_intent(lexicon, answer, None);
+    /// The stated distance and later turns of a route answer's intent.
+    pub fn from_intent(intent: &RouteIntent) -> Self {
         Self {
             target_length_m: intent.distance_m.filter(|d| d.is_finite() && *d > 0.0),
             later_turns: intent
                 .later_turns
-                .into_iter()
+                .iter()
+                .copied()
                 .filter_map(TurnDirection::of_heading)
                 .collect(),
         }
@@ -256,6 +254,7 @@ mod tests {
     use crate::route::proposals::tests::{branch_node, t_junction};
     use crate::route::{propose_paths, BranchId, PathEnd, PathTurn};
     use crate::NodeId;
+    use sain_models::Language;
     use std::collections::BTreeSet;
 
     fn straight_path(id: u32, branch: u32, length_m: f64, turns: &[f64]) -> PathProposal {
@@ -325,7 +324,13 @@ mod tests {
         assert!(a.turn_count > b.turn_count && a.total > b.total);
         assert_eq!(a.turn_evidence, NEUTRAL_TURN_EVIDENCE);
         // "... then turn left": the path turning left has the evidence and the count.
-        let hints = RouteHints::from_answer(&Lexicon::new(), "walk 2 meters, then turn left");
+        let intent = sain_models::BuiltinLanguage::new()
+            .parse_route_intent(&sain_models::RouteIntentRequest {
+                answer: "walk 2 meters, then turn left".into(),
+                current_room: None,
+            })
+            .unwrap();
+        let hints = RouteHints::from_intent(&intent);
         assert_eq!(hints.later_turns, vec![TurnDirection::Left]);
         let keys: Vec<RankKey> = [&plain, &then_left, &then_right]
             .iter()

@@ -299,6 +299,19 @@ impl Language for BuiltinLanguage {
         Ok(SimilarityScore { score, reason })
     }
 
+    fn parse_route_intent(&self, request: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
+        // The same reading the matcher uses: the lexicon's movement cues.
+        let current = request
+            .current_room
+            .as_deref()
+            .map(|r| self.lexicon.room_or_self(r));
+        Ok(route_intent(
+            &self.lexicon,
+            &request.answer,
+            current.as_deref(),
+        ))
+    }
+
     fn match_route(&self, request: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
         if request.paths.is_empty() {
             return Err(ModelError::invalid_input(
@@ -976,5 +989,39 @@ mod everyday_phrasing {
         // 16 times the text: linear is ~16x; quadratic would be ~256x. Allow noise on a busy
         // machine.
         assert!(large < small * 60.0 + 0.05, "{small:.4} s -> {large:.4} s");
+    }
+
+    #[test]
+    fn route_intents_read_heading_first_leg_and_rooms() {
+        let lang = BuiltinLanguage::new();
+        let intent = lang
+            .parse_route_intent(&RouteIntentRequest {
+                answer: "Turn left about 70 degrees, walk 2 meters, then turn right into the \
+                         kitchen."
+                    .into(),
+                current_room: Some("living room".into()),
+            })
+            .unwrap();
+        assert_eq!(intent.initial, Some(Heading::Left));
+        assert!((intent.initial_angle_rad.unwrap() - 70f64.to_radians()).abs() < 1e-9);
+        assert_eq!(intent.first_leg_m, Some(2.0));
+        assert_eq!(intent.later_turns, vec![Heading::Right]);
+        assert_eq!(intent.rooms, vec!["kitchen".to_string()]);
+        // The room the agent is in is not a room to enter.
+        let here = lang
+            .parse_route_intent(&RouteIntentRequest {
+                answer: "It is in the kitchen.".into(),
+                current_room: Some("kitchen".into()),
+            })
+            .unwrap();
+        assert!(here.rooms.is_empty() && here.initial.is_none(), "{here:?}");
+        // No cues: an empty intent, not an error.
+        let none = lang
+            .parse_route_intent(&RouteIntentRequest {
+                answer: "I am not sure.".into(),
+                current_room: None,
+            })
+            .unwrap();
+        assert!(none.is_empty());
     }
 }

@@ -26,59 +26,7 @@ pub const LATER_TURNS_WEIGHT: f64 = 1.0;
 pub const ROOM_PRIOR_WEIGHT: f64 = 0.5;
 /// Length mismatch (metres) at which the length agreement falls to `1/e`.
 pub const LENGTH_SCALE_M: f64 = 3.0;
-/// Heading changes below this are "straight", radians (20 degrees, as the oracle's phrasing).
-pub const STRAIGHT_LIMIT_RAD: f64 = 20.0 * PI / 180.0;
-/// Heading changes at or above this are "turn around", radians (120 degrees).
-pub const AROUND_LIMIT_RAD: f64 = 120.0 * PI / 180.0;
-
-/// A coarse heading relative to the agent's current view.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Heading {
-    /// Keep going ahead.
-    Straight,
-    /// Turn left (counter-clockwise).
-    Left,
-    /// Turn right (clockwise).
-    Right,
-    /// Turn around.
-    Around,
-}
-
-impl Heading {
-    /// The heading class of a heading change (CCW positive), radians.
-    pub fn of_angle(turn_rad: f64) -> Heading {
-        if turn_rad.abs() >= AROUND_LIMIT_RAD {
-            Heading::Around
-        } else if turn_rad > STRAIGHT_LIMIT_RAD {
-            Heading::Left
-        } else if turn_rad < -STRAIGHT_LIMIT_RAD {
-            Heading::Right
-        } else {
-            Heading::Straight
-        }
-    }
-
-    /// Lower-case name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Heading::Straight => "straight",
-            Heading::Left => "left",
-            Heading::Right => "right",
-            Heading::Around => "around",
-        }
-    }
-
-    /// Agreement of two heading classes in `[0, 1]`.
-    pub fn agreement(self, other: Heading) -> f64 {
-        use Heading::*;
-        match (self, other) {
-            (a, b) if a == b => 1.0,
-            (Left, Straight) | (Straight, Left) | (Right, Straight) | (Straight, Right) => 0.3,
-            (Around, Left) | (Left, Around) | (Around, Right) | (Right, Around) => 0.3,
-            _ => 0.0,
-        }
-    }
-}
+pub use crate::ops::{Heading, RouteIntent, AROUND_LIMIT_RAD, STRAIGHT_LIMIT_RAD};
 
 /// One movement cue, in text order.
 #[derive(Debug, Clone, PartialEq)]
@@ -297,62 +245,6 @@ fn attach_angle(cues: &mut Vec<(usize, RouteCue)>, tokens: &[String], i: usize, 
     ));
 }
 
-/// What a route answer asks for.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct RouteIntent {
-    /// The first heading: the first turn unless a walk comes before it.
-    pub initial: Option<Heading>,
-    /// Signed angle of the first turn, radians, when stated.
-    pub initial_angle_rad: Option<f64>,
-    /// Total stated walking distance, metres.
-    pub distance_m: Option<f64>,
-    /// Turn directions after the first heading.
-    pub later_turns: Vec<Heading>,
-    /// Rooms to enter, in order.
-    pub rooms: Vec<&'static str>,
-    /// Landmarks, in order.
-    pub landmarks: Vec<&'static str>,
-}
-
-impl RouteIntent {
-    /// Whether the answer gave anything to match on.
-    pub fn is_empty(&self) -> bool {
-        self.initial.is_none()
-            && self.distance_m.is_none()
-            && self.rooms.is_empty()
-            && self.later_turns.is_empty()
-    }
-
-    /// One-line summary for reasons.
-    pub fn summary(&self) -> String {
-        let mut parts = Vec::new();
-        if let Some(h) = self.initial {
-            match self.initial_angle_rad {
-                Some(a) => parts.push(format!(
-                    "first {} about {:.0} deg",
-                    h.name(),
-                    a.abs().to_degrees()
-                )),
-                None => parts.push(format!("first {}", h.name())),
-            }
-        }
-        if let Some(d) = self.distance_m {
-            parts.push(format!("about {d:.1} m"));
-        }
-        if !self.later_turns.is_empty() {
-            let t: Vec<&str> = self.later_turns.iter().map(|h| h.name()).collect();
-            parts.push(format!("then {}", t.join(", ")));
-        }
-        if !self.rooms.is_empty() {
-            parts.push(format!("enter {}", self.rooms.join(", ")));
-        }
-        if !self.landmarks.is_empty() {
-            parts.push(format!("near {}", self.landmarks.join(", ")));
-        }
-        parts.join("; ")
-    }
-}
-
 /// Builds the intent of a route answer; rooms equal to `current_room` are ignored.
 pub fn route_intent(lexicon: &Lexicon, answer: &str, current_room: Option<&str>) -> RouteIntent {
     let cues = parse_cues(lexicon, answer);
@@ -385,11 +277,11 @@ pub fn route_intent(lexicon: &Lexicon, answer: &str, current_room: Option<&str>)
                 total += metres;
             }
             RouteCue::Room { room } => {
-                if Some(*room) != current_room && !intent.rooms.contains(room) {
-                    intent.rooms.push(room);
+                if Some(*room) != current_room && !intent.rooms.iter().any(|r| r == room) {
+                    intent.rooms.push(room.to_string());
                 }
             }
-            RouteCue::Landmark { category } => intent.landmarks.push(category),
+            RouteCue::Landmark { category } => intent.landmarks.push(category.to_string()),
         }
     }
     if intent.initial.is_none() && (saw_straight || walked_before_turn) {
@@ -398,7 +290,26 @@ pub fn route_intent(lexicon: &Lexicon, answer: &str, current_room: Option<&str>)
     if any_distance {
         intent.distance_m = Some(total);
     }
+    intent.first_leg_m = first_leg_m(&cues);
     intent
+}
+
+/// The first leg: the distances walked after the initial turn, up to the next turn; `None`
+/// when no distance comes before a later turn.
+fn first_leg_m(cues: &[RouteCue]) -> Option<f64> {
+    let mut first_leg = 0.0;
+    let mut walked = false;
+    for cue in cues {
+        match cue {
+            RouteCue::Distance { metres } if metres.is_finite() && *metres > 0.0 => {
+                first_leg += metres;
+                walked = true;
+            }
+            RouteCue::Turn { .. } if walked => break,
+            _ => {}
+        }
+    }
+    walked.then_some(first_leg)
 }
 
 /// A candidate path as the matcher sees it.
@@ -431,7 +342,7 @@ pub fn summarise_path(lexicon: &Lexicon, path: &PathDescription) -> PathSummary 
                 initial: intent.initial,
                 length_m: intent.distance_m,
                 later_turns: intent.later_turns,
-                rooms: intent.rooms.iter().map(|r| r.to_string()).collect(),
+                rooms: intent.rooms,
             }
         }
     }

@@ -235,6 +235,106 @@ struct SimilarityReply {
 }
 
 #[derive(Deserialize)]
+struct IntentReply {
+    #[serde(default)]
+    initial_heading: Value,
+    #[serde(default)]
+    initial_angle_deg: Value,
+    #[serde(default)]
+    first_leg_m: Value,
+    #[serde(default)]
+    distance_m: Value,
+    #[serde(default)]
+    later_turns: Vec<Value>,
+    #[serde(default)]
+    rooms: Vec<String>,
+    #[serde(default)]
+    landmarks: Vec<String>,
+}
+
+/// Longest distance a route answer's intent may state, metres (a house is smaller).
+const MAX_INTENT_DISTANCE_M: f64 = 1_000.0;
+
+/// A heading from a reply field: `None` for JSON null or an empty string, an error for
+/// anything that is not one of the four names.
+fn heading_of(value: &Value, what: &str) -> Result<Option<Heading>, HttpError> {
+    match value {
+        Value::Null => Ok(None),
+        Value::String(s) if s.trim().is_empty() => Ok(None),
+        Value::String(s) => Heading::from_name(s)
+            .map(Some)
+            .ok_or_else(|| HttpError::unparseable(what, s)),
+        other => Err(HttpError::unparseable(what, &other.to_string())),
+    }
+}
+
+/// An optional distance from a reply field: null is `None`; a non-number, a negative or an
+/// implausibly large one is an error.
+fn distance_of(value: &Value, what: &str) -> Result<Option<f64>, HttpError> {
+    if value.is_null() {
+        return Ok(None);
+    }
+    match number(value) {
+        Some(d) if (0.0..=MAX_INTENT_DISTANCE_M).contains(&d) => Ok(Some(d)),
+        _ => Err(HttpError::unparseable(what, &value.to_string())),
+    }
+}
+
+/// Reads the model's intent reply into a [`RouteIntent`]; malformed fields are errors (the
+/// agent then goes on without an intent).
+fn intent_of(reply: IntentReply, current_room: Option<&str>) -> Result<RouteIntent, HttpError> {
+    let initial = heading_of(&reply.initial_heading, "an initial heading")?;
+    let initial_angle_rad = if reply.initial_angle_deg.is_null() {
+        None
+    } else {
+        let deg = number(&reply.initial_angle_deg)
+            .filter(|d| d.abs() <= 360.0)
+            .ok_or_else(|| {
+                HttpError::unparseable(
+                    "an initial angle in degrees",
+                    &reply.initial_angle_deg.to_string(),
+                )
+            })?;
+        // The heading's word decides the sign, as the built-in reading does.
+        let rad = deg.to_radians();
+        Some(match initial {
+            Some(Heading::Right) => -rad.abs(),
+            Some(Heading::Left) => rad.abs(),
+            _ => rad,
+        })
+    };
+    let mut later_turns = Vec::new();
+    for turn in &reply.later_turns {
+        match heading_of(turn, "a later turn")? {
+            Some(Heading::Straight) | None => {}
+            Some(h) => later_turns.push(h),
+        }
+    }
+    let current = current_room.map(|r| r.trim().to_lowercase());
+    let mut rooms: Vec<String> = Vec::new();
+    for room in reply.rooms {
+        let room = room.trim().to_lowercase();
+        if !room.is_empty() && Some(&room) != current.as_ref() && !rooms.contains(&room) {
+            rooms.push(room);
+        }
+    }
+    Ok(RouteIntent {
+        initial,
+        initial_angle_rad,
+        first_leg_m: distance_of(&reply.first_leg_m, "a first-leg distance in metres")?,
+        distance_m: distance_of(&reply.distance_m, "a distance in metres")?,
+        later_turns,
+        rooms,
+        landmarks: reply
+            .landmarks
+            .into_iter()
+            .map(|l| l.trim().to_lowercase())
+            .filter(|l| !l.is_empty())
+            .collect(),
+    })
+}
+
+#[derive(Deserialize)]
 struct RouteReply {
     path_id: Value,
     #[serde(default)]
@@ -556,6 +656,19 @@ impl Language for OpenAiBackend {
         })
     }
 
+    fn parse_route_intent(&self, request: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
+        let reply: IntentReply = self.json_call(
+            Operation::ParseRouteIntent,
+            ChatMessage::user(prompts::parse_route_intent(
+                &request.answer,
+                request.current_room.as_deref(),
+            )),
+            prompts::parse_route_intent_schema(),
+            "a route intent",
+        )?;
+        Ok(intent_of(reply, request.current_room.as_deref())?)
+    }
+
     fn phrase_question(&self, request: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
         let text = prompts::phrase_question(
             request.kind,
@@ -614,6 +727,36 @@ impl Language for OpenAiBackend {
 mod tests {
     use super::*;
     use serde_json::json;
+
+    fn intent_reply(value: Value) -> IntentReply {
+        serde_json::from_value(value).unwrap()
+    }
+
+    #[test]
+    fn intent_replies_are_checked_field_by_field() {
+        // A right turn's angle is negative whatever sign the model wrote.
+        let right = intent_of(
+            intent_reply(json!({"initial_heading": "right", "initial_angle_deg": 45})),
+            None,
+        )
+        .unwrap();
+        assert_eq!(right.initial, Some(Heading::Right));
+        assert!((right.initial_angle_rad.unwrap() + 45f64.to_radians()).abs() < 1e-9);
+        // Nothing stated: an empty intent.
+        let empty = intent_of(intent_reply(json!({"initial_heading": null})), None).unwrap();
+        assert!(empty.is_empty());
+        // Out-of-range or unreadable fields are errors.
+        for bad in [
+            json!({"initial_heading": 3}),
+            json!({"initial_heading": "left", "initial_angle_deg": "lots"}),
+            json!({"initial_heading": "left", "initial_angle_deg": 720}),
+            json!({"distance_m": -2}),
+            json!({"first_leg_m": 1e9}),
+            json!({"later_turns": ["backflip"]}),
+        ] {
+            assert!(intent_of(intent_reply(bad.clone()), None).is_err(), "{bad}");
+        }
+    }
 
     #[test]
     fn lenient_readers() {

@@ -255,6 +255,47 @@ pub fn match_route_schema(paths: &[PathDescription]) -> Value {
     })
 }
 
+/// Reading a route answer's intent: the ordered movement cues as fields. Angles are in
+/// degrees, counter-clockwise positive (left turns positive, right turns negative), relative
+/// to the robot's current view; distances in metres; `null` where the answer says nothing.
+pub fn parse_route_intent(answer: &str, current_room: Option<&str>) -> String {
+    let room = current_room.unwrap_or("unknown");
+    format!(
+        "The robot asked for directions and received this route answer: \"{answer}\"\nThe robot \
+is in the {room}. Read the answer's movement cues in order. The initial heading is the first \
+turn, unless the answer first says to walk or go straight (then it is \"straight\"); one of \
+\"straight\", \"left\", \"right\", \"around\", or null if the answer gives no direction. Give the \
+first turn's angle in degrees if stated (left positive, right negative), the distance walked \
+after the first turn up to the next turn, the total distance, the later turns in order (each \
+\"left\", \"right\" or \"around\"), the rooms to enter in order (not the room the robot is in) \
+and the landmarks (objects passed or turned at). Answer in JSON: {{\"reasoning\": <the cues in \
+order>, \"initial_heading\": <heading or null>, \"initial_angle_deg\": <number or null>, \
+\"first_leg_m\": <number or null>, \"distance_m\": <number or null>, \"later_turns\": [<heading>, \
+...], \"rooms\": [<room>, ...], \"landmarks\": [<object>, ...]}}."
+    )
+}
+
+/// Schema of [`parse_route_intent`]'s answer.
+pub fn parse_route_intent_schema() -> Value {
+    let heading =
+        json!({"type": ["string", "null"], "enum": ["straight", "left", "right", "around", null]});
+    let number = json!({"type": ["number", "null"]});
+    json!({
+        "type": "object",
+        "properties": {
+            "reasoning": {"type": "string"},
+            "initial_heading": heading,
+            "initial_angle_deg": number,
+            "first_leg_m": number,
+            "distance_m": number,
+            "later_turns": {"type": "array", "items": {"type": "string", "enum": ["left", "right", "around"]}},
+            "rooms": {"type": "array", "items": {"type": "string"}},
+            "landmarks": {"type": "array", "items": {"type": "string"}}
+        },
+        "required": ["reasoning", "initial_heading", "initial_angle_deg", "first_leg_m", "distance_m", "later_turns", "rooms", "landmarks"]
+    })
+}
+
 /// Turning an oracle answer into target facts.
 pub fn answer_to_facts(answer: &str, question: Option<&str>, category: Option<&str>) -> String {
     let question = question.map_or(String::new(), |q| format!("Question: \"{q}\"\n"));

@@ -798,3 +798,50 @@ fn blip2_itm_wire_format_and_opencv_channel_order() {
         "{error:?}"
     );
 }
+
+#[test]
+fn route_intents_are_read_from_the_models_reply_and_malformed_ones_are_typed_errors() {
+    // The server reads the answer out of the prompt: a "left" answer gets a left intent, any
+    // other answer a reply with a heading that is not one.
+    let server = serve(2, |_, received| {
+        let prompt = received.json()["messages"][1]["content"]
+            .as_str()
+            .unwrap_or_default()
+            .to_owned();
+        if prompt.contains("\"Turn left") {
+            Reply::json(completion(
+                r#"{"reasoning": "left, 2 m, right, kitchen", "initial_heading": "Left", "initial_angle_deg": 80, "first_leg_m": 2, "distance_m": "3.5", "later_turns": ["right", "straight"], "rooms": ["Kitchen", "hallway"], "landmarks": ["sofa"]}"#,
+                None,
+            ))
+        } else {
+            Reply::json(completion(
+                r#"{"reasoning": "?", "initial_heading": "sideways", "initial_angle_deg": null, "first_leg_m": null, "distance_m": null, "later_turns": [], "rooms": [], "landmarks": []}"#,
+                None,
+            ))
+        }
+    });
+    let backend = openai(&server.url);
+    let intent = backend
+        .parse_route_intent(&RouteIntentRequest {
+            answer: "Turn left about 80 degrees, walk 2 m, then turn right into the kitchen."
+                .into(),
+            current_room: Some("Hallway".into()),
+        })
+        .unwrap();
+    assert_eq!(intent.initial, Some(Heading::Left));
+    assert!((intent.initial_angle_rad.unwrap() - 80f64.to_radians()).abs() < 1e-9);
+    assert_eq!(intent.first_leg_m, Some(2.0));
+    assert_eq!(intent.distance_m, Some(3.5));
+    assert_eq!(intent.later_turns, vec![Heading::Right]);
+    // The room the agent is in is dropped, names are lower-cased.
+    assert_eq!(intent.rooms, vec!["kitchen".to_owned()]);
+    assert_eq!(intent.landmarks, vec!["sofa".to_owned()]);
+    let error = backend
+        .parse_route_intent(&RouteIntentRequest {
+            answer: "Go over there.".into(),
+            current_room: None,
+        })
+        .unwrap_err();
+    assert!(matches!(error, ModelError::Unparseable { .. }), "{error:?}");
+    assert!(error.to_string().contains("sideways"), "{error}");
+}

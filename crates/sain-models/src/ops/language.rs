@@ -1,5 +1,7 @@
 //! Text-only reasoning: facts, verification triples, refinement, similarity, routes, questions.
 
+use std::f64::consts::PI;
+
 use sain_types::QuestionKind;
 use serde::{Deserialize, Serialize};
 
@@ -136,6 +138,150 @@ pub struct RouteMatch {
     pub reason: String,
 }
 
+/// Heading changes below this are "straight", radians (20 degrees, as the oracle's phrasing).
+pub const STRAIGHT_LIMIT_RAD: f64 = 20.0 * PI / 180.0;
+/// Heading changes at or above this are "turn around", radians (120 degrees).
+pub const AROUND_LIMIT_RAD: f64 = 120.0 * PI / 180.0;
+
+/// A coarse heading relative to the agent's current view.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Heading {
+    /// Keep going ahead.
+    Straight,
+    /// Turn left (counter-clockwise).
+    Left,
+    /// Turn right (clockwise).
+    Right,
+    /// Turn around.
+    Around,
+}
+
+impl Heading {
+    /// The heading class of a heading change (CCW positive), radians.
+    pub fn of_angle(turn_rad: f64) -> Heading {
+        if turn_rad.abs() >= AROUND_LIMIT_RAD {
+            Heading::Around
+        } else if turn_rad > STRAIGHT_LIMIT_RAD {
+            Heading::Left
+        } else if turn_rad < -STRAIGHT_LIMIT_RAD {
+            Heading::Right
+        } else {
+            Heading::Straight
+        }
+    }
+
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Heading::Straight => "straight",
+            Heading::Left => "left",
+            Heading::Right => "right",
+            Heading::Around => "around",
+        }
+    }
+
+    /// Parses a lower-case name ([`Heading::name`]); `None` for anything else.
+    pub fn from_name(name: &str) -> Option<Heading> {
+        match name.trim().to_ascii_lowercase().as_str() {
+            "straight" => Some(Heading::Straight),
+            "left" => Some(Heading::Left),
+            "right" => Some(Heading::Right),
+            "around" => Some(Heading::Around),
+            _ => None,
+        }
+    }
+
+    /// Agreement of two heading classes in `[0, 1]`.
+    pub fn agreement(self, other: Heading) -> f64 {
+        use Heading::*;
+        match (self, other) {
+            (a, b) if a == b => 1.0,
+            (Left, Straight) | (Straight, Left) | (Right, Straight) | (Straight, Right) => 0.3,
+            (Around, Left) | (Left, Around) | (Around, Right) | (Right, Around) => 0.3,
+            _ => 0.0,
+        }
+    }
+}
+
+/// Input of [`Language::parse_route_intent`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RouteIntentRequest {
+    /// The oracle's route answer `alpha_t`.
+    pub answer: String,
+    /// The room the agent is in, when known (rooms equal to it are not "rooms to enter").
+    #[serde(default)]
+    pub current_room: Option<String>,
+}
+
+/// What a route answer asks for, read from its text ([`Language::parse_route_intent`]).
+///
+/// Angles are in the agent's current heading frame, counter-clockwise positive.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct RouteIntent {
+    /// The first heading: the first turn unless a walk comes before it.
+    #[serde(default)]
+    pub initial: Option<Heading>,
+    /// Signed angle of the first turn, radians, when stated.
+    #[serde(default)]
+    pub initial_angle_rad: Option<f64>,
+    /// Distance of the first leg (after the first turn, up to the next one), metres, when
+    /// stated.
+    #[serde(default)]
+    pub first_leg_m: Option<f64>,
+    /// Total stated walking distance, metres.
+    #[serde(default)]
+    pub distance_m: Option<f64>,
+    /// Turn directions after the first heading, in order.
+    #[serde(default)]
+    pub later_turns: Vec<Heading>,
+    /// Rooms to enter, in order.
+    #[serde(default)]
+    pub rooms: Vec<String>,
+    /// Landmarks, in order.
+    #[serde(default)]
+    pub landmarks: Vec<String>,
+}
+
+impl RouteIntent {
+    /// Whether the answer gave anything to match on.
+    pub fn is_empty(&self) -> bool {
+        self.initial.is_none()
+            && self.distance_m.is_none()
+            && self.rooms.is_empty()
+            && self.later_turns.is_empty()
+    }
+
+    /// One-line summary for reasons.
+    pub fn summary(&self) -> String {
+        let mut parts = Vec::new();
+        if let Some(h) = self.initial {
+            match self.initial_angle_rad {
+                Some(a) => parts.push(format!(
+                    "first {} about {:.0} deg",
+                    h.name(),
+                    a.abs().to_degrees()
+                )),
+                None => parts.push(format!("first {}", h.name())),
+            }
+        }
+        if let Some(d) = self.distance_m {
+            parts.push(format!("about {d:.1} m"));
+        }
+        if !self.later_turns.is_empty() {
+            let t: Vec<&str> = self.later_turns.iter().map(|h| h.name()).collect();
+            parts.push(format!("then {}", t.join(", ")));
+        }
+        if !self.rooms.is_empty() {
+            parts.push(format!("enter {}", self.rooms.join(", ")));
+        }
+        if !self.landmarks.is_empty() {
+            parts.push(format!("near {}", self.landmarks.join(", ")));
+        }
+        parts.join("; ")
+    }
+}
+
 /// Input of [`Language::answer_to_facts`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct AnswerToFactsRequest {
@@ -233,6 +379,11 @@ pub trait Language: Send + Sync {
 
     /// Picks the candidate path that a route answer describes.
     fn match_route(&self, request: &RouteMatchRequest) -> Result<RouteMatch, ModelError>;
+
+    /// Reads what a route answer asks for: first heading and its angle, distances, later
+    /// turns, rooms, landmarks. The agent ranks path proposals by it and reads the stated
+    /// heading from it; an error means "no intent".
+    fn parse_route_intent(&self, request: &RouteIntentRequest) -> Result<RouteIntent, ModelError>;
 
     /// Phrases a question of the requested kind.
     fn phrase_question(&self, request: &QuestionRequest) -> Result<PhrasedQuestion, ModelError>;

@@ -4,7 +4,7 @@
 //! - [`Vlm`]: room labelling, yes/no/unknown region verification with log-probabilities,
 //!   candidate description, the ablation's direct judgment.
 //! - [`Language`]: answer to facts, verification triples, refinement, similarity, route
-//!   matching, question phrasing, room relevance.
+//!   intent parsing and matching, question phrasing, room relevance.
 //!
 //! Every request and response type is serde-serialisable (JSON for `sain models call`).
 
@@ -17,10 +17,11 @@ mod vlm;
 
 pub use bundle::ModelSet;
 pub use language::{
-    AnswerToFactsRequest, Language, PathCues, PathDescription, PhrasedQuestion, QuestionRequest,
-    RefineRequest, RefinedEvidence, RoomRelevance, RoomRelevanceRequest, RoomScore, RouteMatch,
-    RouteMatchRequest, SimilarityRequest, SimilarityScore, TriplesRequest, VerificationTriple,
-    VerificationTriples,
+    AnswerToFactsRequest, Heading, Language, PathCues, PathDescription, PhrasedQuestion,
+    QuestionRequest, RefineRequest, RefinedEvidence, RoomRelevance, RoomRelevanceRequest,
+    RoomScore, RouteIntent, RouteIntentRequest, RouteMatch, RouteMatchRequest, SimilarityRequest,
+    SimilarityScore, TriplesRequest, VerificationTriple, VerificationTriples, AROUND_LIMIT_RAD,
+    STRAIGHT_LIMIT_RAD,
 };
 pub use operation::Operation;
 pub use perception::{

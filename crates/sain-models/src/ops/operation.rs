@@ -30,6 +30,8 @@ pub enum Operation {
     Similarity,
     /// Route-answer matching to a candidate path ([`crate::Language::match_route`]).
     MatchRoute,
+    /// Reading a route answer's intent ([`crate::Language::parse_route_intent`]).
+    ParseRouteIntent,
     /// Oracle answer to target facts ([`crate::Language::answer_to_facts`]).
     AnswerToFacts,
     /// Phrasing a question of a given kind ([`crate::Language::phrase_question`]).
@@ -40,7 +42,7 @@ pub enum Operation {
 
 impl Operation {
     /// Every operation, in declaration order.
-    pub const ALL: [Operation; 14] = [
+    pub const ALL: [Operation; 15] = [
         Operation::ImageTextScore,
         Operation::Detect,
         Operation::Segment,
@@ -52,6 +54,7 @@ impl Operation {
         Operation::RefineEvidence,
         Operation::Similarity,
         Operation::MatchRoute,
+        Operation::ParseRouteIntent,
         Operation::AnswerToFacts,
         Operation::PhraseQuestion,
         Operation::RoomRelevance,
@@ -71,6 +74,7 @@ impl Operation {
             Operation::RefineEvidence => "refine_evidence",
             Operation::Similarity => "similarity",
             Operation::MatchRoute => "match_route",
+            Operation::ParseRouteIntent => "parse_route_intent",
             Operation::AnswerToFacts => "answer_to_facts",
             Operation::PhraseQuestion => "phrase_question",
             Operation::RoomRelevance => "room_relevance",
