@@ -1,21 +1,25 @@
 //! `sain maps`: rebuilds every map from a folder of frames and draws them.
 //!
-//! Reads a frames folder (see `frames_folder`), integrates every frame into the obstacle and
-//! explored map, the value map V and the object map O, refreshes the graph map G and the room
-//! map R, and writes PNG drawings, `.npy` grids and a `maps.json` summary. Prints the median
-//! per-frame update time (obstacle + explored + frontiers + value + objects).
+//! Reads a frames folder (see `frames_folder`) and drives the agent's map pipeline
+//! ([`sain_core::maps::AgentMaps`], with the `[agent]` configuration's map settings): every
+//! frame goes into the obstacle and explored map with its frontiers, the value map V and the
+//! object map O; the graph map G and the room map R are refreshed every few frames and at the
+//! end. Writes PNG drawings, `.npy` grids and a `maps.json` summary with the median time per
+//! map and per refresh and, for every grid, its origin, cell size and shape in the odometry
+//! frame.
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
+use std::time::Duration;
 
 use anyhow::{bail, Context, Result};
 use glam::DVec2;
+use sain_core::agent::config::MapsConfig;
 use sain_core::maps::obstacle::cell_flags;
+use sain_core::maps::{AgentMaps, MapTimings};
 use sain_core::{
-    CellIndex, DepthFrame, Detection, GraphConfig, Grid, GridGeometry, NodeKind, ObjectMap,
-    ObjectMapConfig, ObstacleMap, ObstacleMapConfig, RoomMap, RoomMapConfig, TopologicalGraph,
-    ValueMap,
+    CellIndex, DepthFrame, Detection, Grid, GridGeometry, NodeKind, ObjectMap, ObstacleMap,
+    ObstacleMapConfig, RoomMap, TopologicalGraph, ValueMap,
 };
 use serde::Serialize;
 
@@ -40,30 +44,16 @@ pub struct MapsArgs {
     /// Output folder for PNGs, .npy grids and maps.json (created if needed).
     #[arg(long)]
     pub out: PathBuf,
-    /// Cell size, metres.
-    #[arg(long, default_value_t = 0.05)]
-    pub resolution_m: f64,
-    /// Side of the square map centred on the start pose, metres.
-    #[arg(long, default_value_t = 110.0)]
-    pub size_m: f64,
-    /// Agent radius: obstacles are inflated by it, metres.
-    #[arg(long, default_value_t = 0.1)]
-    pub agent_radius_m: f64,
-    /// Back-project every N-th pixel row and column.
-    #[arg(long, default_value_t = 2)]
-    pub pixel_stride: u32,
-    /// Also refresh the graph and room maps every N frames, to time them (0 = only at the end).
-    #[arg(long, default_value_t = 0)]
-    pub refresh_every: usize,
+    /// Refresh the graph and room maps every N frames (0 = only at the end); default: the
+    /// agent's `maps.refresh_every_steps`.
+    #[arg(long)]
+    pub refresh_every: Option<usize>,
     /// Source of the per-frame value score.
     #[arg(long, value_enum, default_value_t = ScoreSource::Brightness)]
     pub score: ScoreSource,
     /// JSON array with one score per frame (in folder order); overrides --score.
     #[arg(long)]
     pub scores: Option<PathBuf>,
-    /// Radius of the neighbourhood of a frontier for s_val, metres.
-    #[arg(long, default_value_t = 0.5)]
-    pub frontier_radius_m: f64,
     /// Use only the first N frames.
     #[arg(long)]
     pub limit: Option<usize>,
@@ -97,12 +87,54 @@ struct ObjectSummary {
     closest_distance_m: f64,
 }
 
+/// Median wall time per map, milliseconds.
+#[derive(Serialize)]
+struct FrameMedians {
+    /// Frames timed.
+    count: usize,
+    /// Obstacle and explored map with frontiers.
+    obstacle_ms: f64,
+    /// Value map.
+    value_ms: f64,
+    /// Object map (every detection of the frame).
+    object_ms: f64,
+    /// The three together.
+    total_ms: f64,
+}
+
+/// Median wall time per refresh, milliseconds.
+#[derive(Serialize)]
+struct RefreshMedians {
+    /// Refreshes timed.
+    count: usize,
+    /// Graph map.
+    graph_ms: f64,
+    /// Room map.
+    room_ms: f64,
+    /// Both.
+    total_ms: f64,
+}
+
+/// Where an exported grid lies in the odometry frame.
+#[derive(Serialize)]
+struct GridPlacement {
+    /// File name in the output folder.
+    file: &'static str,
+    /// Odometry position of the grid's corner with the smallest x and y, metres.
+    origin_in_odom_m: [f64; 2],
+    /// Side of one cell, metres.
+    cell_size_m: f64,
+    /// Array shape `[rows, columns]`; row 0 is the largest y (the PNGs' top), column 0 the
+    /// smallest x.
+    shape: [u32; 2],
+}
+
 #[derive(Serialize)]
 struct Summary {
     frames: usize,
     explored_area_m2: f64,
-    median_frame_update_ms: f64,
-    median_refresh_ms: f64,
+    median_frame_ms: FrameMedians,
+    median_refresh_ms: RefreshMedians,
     leaf_nodes: usize,
     branch_nodes: usize,
     path_nodes: usize,
@@ -110,18 +142,41 @@ struct Summary {
     frontiers: Vec<FrontierSummary>,
     rooms: Vec<RoomSummary>,
     objects: Vec<ObjectSummary>,
+    grids: Vec<GridPlacement>,
 }
 
-fn median_ms(times: &mut [f64]) -> f64 {
-    if times.is_empty() {
+/// The median of `times` (the upper one of an even count), milliseconds; 0 when empty.
+fn median_ms(times: impl Iterator<Item = Duration>) -> f64 {
+    let mut ms: Vec<f64> = times.map(|d| d.as_secs_f64() * 1e3).collect();
+    if ms.is_empty() {
         return 0.0;
     }
-    times.sort_by(|a, b| a.total_cmp(b));
-    times[times.len() / 2]
+    ms.sort_by(|a, b| a.total_cmp(b));
+    ms[ms.len() / 2]
 }
 
-/// Runs `sain maps`.
-pub fn run(args: &MapsArgs) -> Result<()> {
+fn frame_medians(frames: &[MapTimings]) -> FrameMedians {
+    FrameMedians {
+        count: frames.len(),
+        obstacle_ms: median_ms(frames.iter().map(|t| t.obstacle)),
+        value_ms: median_ms(frames.iter().map(|t| t.value)),
+        object_ms: median_ms(frames.iter().map(|t| t.object)),
+        total_ms: median_ms(frames.iter().map(MapTimings::total)),
+    }
+}
+
+fn refresh_medians(refreshes: &[MapTimings]) -> RefreshMedians {
+    RefreshMedians {
+        count: refreshes.len(),
+        graph_ms: median_ms(refreshes.iter().map(|t| t.graph)),
+        room_ms: median_ms(refreshes.iter().map(|t| t.room)),
+        total_ms: median_ms(refreshes.iter().map(MapTimings::total)),
+    }
+}
+
+/// Runs `sain maps` with the agent's map settings `maps` (the folder's depth range replaces
+/// the depth limits: they describe the camera that took the frames).
+pub fn run(args: &MapsArgs, maps_config: &MapsConfig) -> Result<()> {
     let folder = FramesFolder::open(&args.frames)?;
     let mut indices = folder.indices().to_vec();
     if let Some(n) = args.limit {
@@ -150,26 +205,26 @@ pub fn run(args: &MapsArgs) -> Result<()> {
         None => None,
     };
     let first = folder.read(*indices.first().context("no frames")?)?;
-    let config = ObstacleMapConfig {
-        resolution_m: args.resolution_m,
-        size_m: args.size_m,
-        agent_radius_m: args.agent_radius_m,
-        pixel_stride: args.pixel_stride,
+    let obstacle_config = ObstacleMapConfig {
         min_depth_m: first.meta.depth_min_m.max(0.01),
         max_depth_m: first.meta.depth_max_m,
         max_reveal_range_m: first.meta.depth_max_m,
-        ..Default::default()
+        ..maps_config.obstacle
     };
-    let mut obstacles = ObstacleMap::new(config).context("building the obstacle map")?;
-    let mut value = ValueMap::new(*obstacles.geometry());
-    let mut objects = ObjectMap::new(ObjectMapConfig {
-        max_depth_m: first.meta.depth_max_m,
-        ..Default::default()
-    })?;
-    let graph_config = GraphConfig::default();
-    let mut rooms = RoomMap::new(RoomMapConfig::default());
-    let mut frame_ms = Vec::new();
-    let mut refresh_ms = Vec::new();
+    let mut object_config = maps_config.object;
+    object_config.max_depth_m = first.meta.depth_max_m;
+    let mut maps = AgentMaps::new(
+        obstacle_config,
+        object_config,
+        maps_config.graph.clone(),
+        maps_config.room.clone(),
+    )
+    .context("building the maps")?;
+    let refresh_every = args
+        .refresh_every
+        .unwrap_or(maps_config.refresh_every_steps as usize);
+    let mut frame_timings = Vec::new();
+    let mut refresh_timings = Vec::new();
     let mut trajectory = Vec::new();
     for (k, &index) in indices.iter().enumerate() {
         let frame = folder.read(index)?;
@@ -183,20 +238,19 @@ pub fn run(args: &MapsArgs) -> Result<()> {
                 (sum / (raw.len().max(1) as f64 * 255.0)) as f32
             }
         };
-        let started = Instant::now();
-        obstacles
-            .integrate(&DepthFrame {
-                depth_m: &frame.depth_m,
-                intrinsics: &frame.meta.intrinsics,
-                odom_from_camera: &t,
-                frame_id: frame.meta.frame_id,
-            })
+        let mut timings = maps
+            .integrate_frame(
+                &DepthFrame {
+                    depth_m: &frame.depth_m,
+                    intrinsics: &frame.meta.intrinsics,
+                    odom_from_camera: &t,
+                    frame_id: frame.meta.frame_id,
+                },
+                Some(score),
+            )
             .with_context(|| format!("integrating frame {index:06}"))?;
-        if let Some(view) = obstacles.last_view() {
-            value.integrate(view, score)?;
-        }
         for (category, mask) in &frame.detections {
-            objects.integrate(&Detection {
+            let (_, took) = maps.integrate_detection(&Detection {
                 mask,
                 depth_m: &frame.depth_m,
                 intrinsics: &frame.meta.intrinsics,
@@ -204,20 +258,25 @@ pub fn run(args: &MapsArgs) -> Result<()> {
                 category,
                 frame_id: frame.meta.frame_id,
             })?;
+            timings.object += took;
         }
-        frame_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        frame_timings.push(timings);
         trajectory.push(DVec2::new(t.translation.x, t.translation.y));
-        if args.refresh_every > 0 && (k + 1) % args.refresh_every == 0 {
-            let started = Instant::now();
-            refresh(&obstacles, &graph_config, &mut rooms)?;
-            refresh_ms.push(started.elapsed().as_secs_f64() * 1e3);
+        if refresh_every > 0 && (k + 1) % refresh_every == 0 {
+            refresh_timings.extend(maps.refresh_structure()?);
         }
     }
-    let started = Instant::now();
-    let graph = refresh(&obstacles, &graph_config, &mut rooms)?;
-    refresh_ms.push(started.elapsed().as_secs_f64() * 1e3);
+    refresh_timings.extend(maps.refresh_structure()?);
 
     fs::create_dir_all(&args.out).with_context(|| format!("creating {}", args.out.display()))?;
+    let AgentMaps {
+        obstacles,
+        value,
+        objects,
+        graph,
+        rooms,
+        ..
+    } = maps;
     let (gw, gh) = (
         obstacles.geometry().width_cells,
         obstacles.geometry().height_cells,
@@ -235,13 +294,13 @@ pub fn run(args: &MapsArgs) -> Result<()> {
         objects: &objects,
     };
     draw_all(&args.out, &maps, &wg, &trajectory)?;
-    write_grids(&args.out, &maps, &wg)?;
+    let grids = write_grids(&args.out, &maps, &wg)?;
 
     let summary = Summary {
         frames: indices.len(),
         explored_area_m2: obstacles.explored_area_m2(),
-        median_frame_update_ms: median_ms(&mut frame_ms),
-        median_refresh_ms: median_ms(&mut refresh_ms),
+        median_frame_ms: frame_medians(&frame_timings),
+        median_refresh_ms: refresh_medians(&refresh_timings),
         leaf_nodes: graph.as_ref().map_or(0, |g| g.count(NodeKind::Leaf)),
         branch_nodes: graph.as_ref().map_or(0, |g| g.count(NodeKind::Branch)),
         path_nodes: graph.as_ref().map_or(0, |g| g.count(NodeKind::Path)),
@@ -252,7 +311,7 @@ pub fn run(args: &MapsArgs) -> Result<()> {
             .map(|f| FrontierSummary {
                 waypoint_m: f.waypoint_in_odom_m.to_array(),
                 size_cells: f.size_cells(),
-                s_val: value.frontier_value(f, args.frontier_radius_m),
+                s_val: value.frontier_value(f, maps_config.frontier_radius_m),
             })
             .collect(),
         rooms: rooms
@@ -280,6 +339,7 @@ pub fn run(args: &MapsArgs) -> Result<()> {
                 closest_distance_m: c.history.closest_distance_m,
             })
             .collect(),
+        grids,
     };
     let json_path = args.out.join("maps.json");
     fs::write(&json_path, serde_json::to_string_pretty(&summary)?)
@@ -295,31 +355,20 @@ pub fn run(args: &MapsArgs) -> Result<()> {
         summary.rooms.len(),
         summary.objects.len()
     );
+    let (f, r) = (&summary.median_frame_ms, &summary.median_refresh_ms);
     outln!(
-        "median per-frame update {:.3} ms (obstacle + explored + frontiers + value + objects); median graph+room refresh {:.3} ms",
-        summary.median_frame_update_ms, summary.median_refresh_ms
+        "median per frame ({} frames): obstacle + explored + frontiers {:.3} ms, value {:.3} ms, objects {:.3} ms, all {:.3} ms",
+        f.count, f.obstacle_ms, f.value_ms, f.object_ms, f.total_ms
+    );
+    outln!(
+        "median per refresh ({} refreshes): graph {:.3} ms, rooms {:.3} ms, both {:.3} ms",
+        r.count,
+        r.graph_ms,
+        r.room_ms,
+        r.total_ms
     );
     outln!("wrote {}", args.out.display());
     Ok(())
-}
-
-/// Refreshes the graph and room maps; `None` when nothing is explored yet.
-fn refresh(
-    obstacles: &ObstacleMap,
-    config: &GraphConfig,
-    rooms: &mut RoomMap,
-) -> Result<Option<TopologicalGraph>> {
-    let Some(free) = obstacles.navigable_window(2) else {
-        return Ok(None);
-    };
-    let graph = TopologicalGraph::build(&free, config);
-    rooms.refresh(
-        &free,
-        obstacles.frontiers(),
-        obstacles.coverage(),
-        obstacles.geometry(),
-    )?;
-    Ok(Some(graph))
 }
 
 /// All maps, for drawing.
@@ -466,8 +515,21 @@ fn window_of<T>(wg: &GridGeometry, f: impl Fn(DVec2) -> T) -> Result<Grid<T>> {
     Ok(Grid::from_raw(*wg, data)?)
 }
 
-fn write_grids(out: &Path, maps: &Maps<'_>, wg: &GridGeometry) -> Result<()> {
+/// Writes the `.npy` grids of the window `wg` and says where each lies.
+fn write_grids(out: &Path, maps: &Maps<'_>, wg: &GridGeometry) -> Result<Vec<GridPlacement>> {
     let (obstacles, value) = (maps.obstacles, maps.value);
+    let placed = |file| GridPlacement {
+        file,
+        origin_in_odom_m: wg.origin_in_odom_m.to_array(),
+        cell_size_m: wg.resolution_m,
+        shape: [wg.height_cells, wg.width_cells],
+    };
+    let mut grids = vec![
+        placed("obstacle_flags.npy"),
+        placed("value.npy"),
+        placed("value_confidence.npy"),
+        placed("rooms.npy"),
+    ];
     let shape = [wg.height_cells as usize, wg.width_cells as usize];
     let flags = window_of(wg, |p| {
         obstacles
@@ -511,8 +573,9 @@ fn write_grids(out: &Path, maps: &Maps<'_>, wg: &GridGeometry) -> Result<()> {
             npy::Dtype::U8,
             &flipped(&sk),
         )?;
+        grids.push(placed("skeleton.npy"));
     }
-    Ok(())
+    Ok(grids)
 }
 
 #[cfg(test)]
@@ -564,17 +627,15 @@ mod tests {
         let args = MapsArgs {
             frames: frames.clone(),
             out: out.clone(),
-            resolution_m: 0.05,
-            size_m: 40.0,
-            agent_radius_m: 0.1,
-            pixel_stride: 1,
-            refresh_every: 0,
+            refresh_every: Some(8),
             score: ScoreSource::Constant,
             scores: None,
-            frontier_radius_m: 0.5,
             limit: None,
         };
-        run(&args).unwrap();
+        let mut config = MapsConfig::default();
+        config.obstacle.size_m = 40.0;
+        config.obstacle.pixel_stride = 1;
+        run(&args, &config).unwrap();
         for name in [
             "obstacle.png",
             "value.png",
@@ -598,14 +659,44 @@ mod tests {
         assert!(area > 25.0 && area < 34.0, "explored {area} m2 of 32.8 m2");
         let (shape, value) = npy::read_f32(&out.join("value.npy")).unwrap();
         assert_eq!(shape.len(), 2);
+        // Every grid says where it lies: the shape of its file, the configured cell size,
+        // an origin whose window holds the first pose (the odometry origin).
+        let grids = summary["grids"].as_array().unwrap();
+        assert_eq!(grids.len(), 5, "{summary}");
+        for g in grids {
+            let shape_json: Vec<usize> = g["shape"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_u64().unwrap() as usize)
+                .collect();
+            assert_eq!(shape_json, shape, "{g}");
+            assert_eq!(g["cell_size_m"].as_f64(), Some(0.05));
+            let origin = g["origin_in_odom_m"].as_array().unwrap();
+            let (x0, y0) = (origin[0].as_f64().unwrap(), origin[1].as_f64().unwrap());
+            let (w, h) = (shape[1] as f64 * 0.05, shape[0] as f64 * 0.05);
+            assert!(x0 < 1.0 && x0 + w > 6.0 && y0 < 0.0 && y0 + h > 0.0, "{g}");
+        }
+        // Medians per map and per refresh: 24 frames, refreshes after frames 8, 16, 24 and
+        // at the end.
+        let f = &summary["median_frame_ms"];
+        assert_eq!(f["count"], 24);
+        assert!(f["obstacle_ms"].as_f64().unwrap() > 0.0, "{f}");
+        assert!(f["total_ms"].as_f64().unwrap() >= f["obstacle_ms"].as_f64().unwrap());
+        let r = &summary["median_refresh_ms"];
+        assert_eq!(r["count"], 4, "{r}");
+        assert!(r["graph_ms"].as_f64().unwrap() > 0.0, "{r}");
         assert!(value.iter().any(|&v| (v - 0.5).abs() < 1e-6));
         // A folder without frames is a clear error.
         let empty = dir.path().join("empty");
         fs::create_dir_all(&empty).unwrap();
-        let err = run(&MapsArgs {
-            frames: empty,
-            ..args
-        })
+        let err = run(
+            &MapsArgs {
+                frames: empty,
+                ..args
+            },
+            &config,
+        )
         .unwrap_err();
         assert!(err.to_string().contains("no frames"), "{err}");
     }
