@@ -16,8 +16,8 @@ use sain_models::{
     DetectionRequest, Detections, Fact, FrameRef, ImageTextScoreRequest, JudgeRequest,
     MarkedRegion, ModelError, ModelSet, Operation, PathCues, PathDescription, Perception, PixelBox,
     QuestionRequest, RefineRequest, RefinedEvidence, RegionVerificationRequest, RoomLabelRequest,
-    RoomRelevanceRequest, RouteMatchRequest, Segmentation, SegmentationRequest, SimilarityRequest,
-    TargetFacts, TriplesRequest, VerificationTriples, Vlm,
+    RoomRelevanceRequest, RouteIntentRequest, RouteMatchRequest, Segmentation, SegmentationRequest,
+    SimilarityRequest, TargetFacts, TriplesRequest, VerificationTriples, Vlm,
 };
 use sain_perception_sim::{FrameTruth, SimPerception};
 use sain_sim::episode::{generate_episodes, Episode};
@@ -364,6 +364,10 @@ impl Samples {
                 current_room: Some("living room".into()),
                 target: Some(category.clone()),
             }),
+            Operation::ParseRouteIntent => json!(RouteIntentRequest {
+                answer: "Turn left, walk about 3 meters, then turn right into the kitchen.".into(),
+                current_room: Some("living room".into()),
+            }),
             Operation::PhraseQuestion => json!(QuestionRequest {
                 kind: QuestionKind::Information,
                 category: category.clone(),
@@ -426,7 +430,7 @@ impl Samples {
 }
 
 /// The order of `models check`: every operation, each after those whose results it uses.
-const CHECK_ORDER: [Operation; 14] = [
+const CHECK_ORDER: [Operation; 15] = [
     Operation::ImageTextScore,
     Operation::Detect,
     Operation::Segment,
@@ -439,6 +443,7 @@ const CHECK_ORDER: [Operation; 14] = [
     Operation::RefineEvidence,
     Operation::Similarity,
     Operation::MatchRoute,
+    Operation::ParseRouteIntent,
     Operation::PhraseQuestion,
     Operation::RoomRelevance,
 ];
@@ -583,6 +588,12 @@ fn dispatch(
                 &r,
                 format!("path {}: {}", r.path_id, shorten(&r.reason, 45)),
             )
+        }
+        Operation::ParseRouteIntent => {
+            let r = models
+                .language
+                .parse_route_intent(&parse(operation, input)?)?;
+            done(&r, shorten(&r.summary(), 60))
         }
         Operation::PhraseQuestion => {
             let r = models.language.phrase_question(&parse(operation, input)?)?;
@@ -791,6 +802,7 @@ fn parse_request(operation: Operation, input: &Value) -> Result<(), String> {
         Operation::RefineEvidence => is::<RefineRequest>(input),
         Operation::Similarity => is::<SimilarityRequest>(input),
         Operation::MatchRoute => is::<RouteMatchRequest>(input),
+        Operation::ParseRouteIntent => is::<RouteIntentRequest>(input),
         Operation::PhraseQuestion => is::<QuestionRequest>(input),
         Operation::RoomRelevance => is::<RoomRelevanceRequest>(input),
     }

@@ -57,6 +57,8 @@ pub struct AgentRun {
     pub model_calls: u64,
     /// Calls, failures, retries, tokens and latency per model operation.
     pub model_cost: CostSnapshot,
+    /// Times the heading fallback fired.
+    pub heading_fallbacks: u32,
     /// Per-step traces (when asked for).
     pub traces: Vec<StepTrace>,
     /// The questions with where they were asked.
@@ -170,6 +172,7 @@ pub fn run_agent_with(
         log: world.log().clone(),
         model_calls: model_cost.total().calls,
         model_cost,
+        heading_fallbacks: agent.heading_fallbacks(),
         traces,
         questions: agent.questions().to_vec(),
         agent,
@@ -189,6 +192,7 @@ pub fn run_agent_episode(
         log: run.log,
         model_calls: run.model_calls,
         model_cost: run.model_cost,
+        heading_fallbacks: run.heading_fallbacks,
     })
 }
 
@@ -292,6 +296,7 @@ impl crate::batch::EpisodeRunner for AgentRunner {
             log: run.log,
             model_calls: run.model_calls,
             model_cost: run.model_cost,
+            heading_fallbacks: run.heading_fallbacks,
         })
     }
 }

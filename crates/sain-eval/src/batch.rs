@@ -25,6 +25,8 @@ pub struct EpisodeRun {
     /// Calls, failures, retries, tokens and latency per model operation (empty for runners
     /// without models).
     pub model_cost: sain_models::CostSnapshot,
+    /// Times the agent's heading fallback fired (0 for runners without one).
+    pub heading_fallbacks: u32,
 }
 
 /// Why one episode run failed.
@@ -246,6 +248,7 @@ mod tests {
                 },
                 model_calls: variant.len() as u64,
                 model_cost: Default::default(),
+                heading_fallbacks: 0,
             })
         }
     }

@@ -117,6 +117,7 @@ impl EpisodeRunner for ExpertRunner {
             log: world.log().clone(),
             model_calls: 0,
             model_cost: Default::default(),
+            heading_fallbacks: 0,
         })
     }
 }

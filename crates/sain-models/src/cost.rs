@@ -366,6 +366,12 @@ impl<B: Language> Language for Counted<B> {
         })
     }
 
+    fn parse_route_intent(&self, request: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
+        self.timed(Operation::ParseRouteIntent, |b| {
+            b.parse_route_intent(request)
+        })
+    }
+
     fn phrase_question(&self, request: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
         self.timed_for(Operation::PhraseQuestion, Some(request.kind), |b| {
             b.phrase_question(request)
@@ -419,6 +425,11 @@ mod tests {
         fn match_route(&self, _: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
             Err(ModelError::Unsupported {
                 operation: Operation::MatchRoute,
+            })
+        }
+        fn parse_route_intent(&self, _: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
+            Err(ModelError::Unsupported {
+                operation: Operation::ParseRouteIntent,
             })
         }
         fn phrase_question(&self, _: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {

@@ -113,6 +113,9 @@ impl Operation {
             | Operation::Similarity
             | Operation::JudgeCandidate => "the candidate stays unverified (pending)",
             Operation::MatchRoute => "the route answer opens no route session",
+            Operation::ParseRouteIntent => {
+                "the answer gives no route intent (no heading, rooms or landmarks)"
+            }
             Operation::AnswerToFacts => "the answer adds no facts",
             Operation::PhraseQuestion => "the built-in template phrases the question",
             Operation::RoomRelevance => "rooms get no commonsense prior",
@@ -390,6 +393,14 @@ impl<B: Language> Language for Guarded<B> {
         )
     }
 
+    fn parse_route_intent(&self, request: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
+        self.guarded(
+            Operation::ParseRouteIntent,
+            |b| b.parse_route_intent(request),
+            |_| Ok(()),
+        )
+    }
+
     fn phrase_question(&self, request: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
         let phrased = self.guarded(
             Operation::PhraseQuestion,
@@ -511,6 +522,9 @@ mod tests {
                 path_id: 99,
                 reason: String::new(),
             })
+        }
+        fn parse_route_intent(&self, _: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
+            Err(ModelError::malformed_for_tests())
         }
         fn phrase_question(&self, _: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
             Err(ModelError::malformed_for_tests())

@@ -112,6 +112,8 @@ impl PyRunWriter {
             log: env.episode_log()?,
             model_calls,
             model_cost: Default::default(),
+            // A Python agent reports no heading fallbacks.
+            heading_fallbacks: 0,
         };
         let record =
             EpisodeRecord::from_run(name, episode, &run, wall_ms, &SuccessConfig::default())
