@@ -37,6 +37,7 @@ pub mod graph;
 pub mod grid;
 pub mod object;
 pub mod obstacle;
+pub mod pocket;
 pub mod room;
 pub mod skeleton;
 pub mod synthetic;
@@ -54,6 +55,7 @@ pub use object::{
     ObservationHistory,
 };
 pub use obstacle::{DepthFrame, ObstacleMap, ObstacleMapConfig};
+pub use pocket::PocketSizer;
 pub use room::{segment_rooms, Room, RoomId, RoomLabel, RoomMap, RoomMapConfig, Segmentation};
 pub use value::ValueMap;
 pub use view::FrameView;

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::coverage::CoverageHistory;
 use super::frontier::FrontierExtractor;
+use super::pocket::PocketSizer;
 use super::view::vlfm_confidence;
 use super::{CellIndex, CellRect, FrameView, Frontier, Grid, GridGeometry, MapError};
 
@@ -54,6 +55,11 @@ pub struct ObstacleMapConfig {
     pub pixel_stride: u32,
     /// Frontier segments shorter than this are dropped, metres.
     pub min_frontier_length_m: f64,
+    /// A frontier segment is dropped when every unexplored pocket it borders (a 4-connected
+    /// region of unexplored, not inflated cells) is smaller than this, square metres; `0`
+    /// (the default) keeps every segment. VLFM drops pockets under 1.5 m^2; on 40 episodes
+    /// of the main set that cost SAIN-D 22.5 points of SR (README, Benchmarks).
+    pub frontier_min_unexplored_area_m2: f64,
     /// Side of the blocks in which per-frame coverage is counted, cells.
     pub coverage_block_cells: u32,
 }
@@ -71,10 +77,15 @@ impl Default for ObstacleMapConfig {
             max_reveal_range_m: 10.0,
             pixel_stride: 2,
             min_frontier_length_m: 0.3,
+            frontier_min_unexplored_area_m2: 0.0,
             coverage_block_cells: 8,
         }
     }
 }
+
+/// Largest pocket area [`ObstacleMapConfig::validate`] accepts, square metres (a pocket is
+/// flooded up to this size per frontier).
+const MAX_POCKET_AREA_M2: f64 = 100.0;
 
 /// Largest agent radius, in cells, that [`ObstacleMapConfig::validate`] accepts.
 const MAX_INFLATION_CELLS: f64 = 256.0;
@@ -143,6 +154,17 @@ impl ObstacleMapConfig {
                 format!("must be >= 0, got {}", self.min_frontier_length_m),
             );
         }
+        if !(self.frontier_min_unexplored_area_m2 >= 0.0
+            && self.frontier_min_unexplored_area_m2 <= MAX_POCKET_AREA_M2)
+        {
+            return bad(
+                "frontier_min_unexplored_area_m2",
+                format!(
+                    "must be in [0, {MAX_POCKET_AREA_M2}], got {}",
+                    self.frontier_min_unexplored_area_m2
+                ),
+            );
+        }
         if self.coverage_block_cells == 0 {
             return bad("coverage_block_cells", "must be positive".to_string());
         }
@@ -182,6 +204,7 @@ pub struct ObstacleMap {
     has_view: bool,
     frontiers: Vec<Frontier>,
     extractor: FrontierExtractor,
+    pockets: PocketSizer,
     coverage: CoverageHistory,
     frames: u64,
 }
@@ -222,6 +245,7 @@ impl ObstacleMap {
             has_view: false,
             frontiers: Vec::new(),
             extractor: FrontierExtractor::default(),
+            pockets: PocketSizer::default(),
             coverage: CoverageHistory::new(&geometry, config.coverage_block_cells),
             frames: 0,
         })
@@ -628,6 +652,47 @@ impl ObstacleMap {
             |i| flags.get(i).is_some_and(|f| f & FRONTIER != 0),
             &mut self.frontiers,
         );
+        self.drop_frontiers_of_small_pockets();
+    }
+
+    /// Drops the frontier segments that border only unexplored pockets smaller than
+    /// `frontier_min_unexplored_area_m2`, clearing their cells' frontier flags.
+    fn drop_frontiers_of_small_pockets(&mut self) {
+        let res = self.geometry.resolution_m;
+        let min_cells = (self.config.frontier_min_unexplored_area_m2 / (res * res)).ceil();
+        if self.frontiers.is_empty() || min_cells.is_nan() || min_cells < 1.0 {
+            return;
+        }
+        let min_cells = min_cells as usize;
+        let (gw, gh) = (self.geometry.width_cells, self.geometry.height_cells);
+        let w = gw as usize;
+        self.pockets.begin(self.geometry.cell_count());
+        let flags = &mut self.flags;
+        let pockets = &mut self.pockets;
+        self.frontiers.retain(|frontier| {
+            let open = |j: usize| flags.get(j).is_some_and(|f| f & (EXPLORED | INFLATED) == 0);
+            let borders_large = frontier.cells.iter().any(|c| {
+                let i = c.y as usize * w + c.x as usize;
+                let neighbours = [
+                    (c.x > 0).then(|| i - 1),
+                    (c.x + 1 < gw).then(|| i + 1),
+                    (c.y > 0).then(|| i - w),
+                    (c.y + 1 < gh).then(|| i + w),
+                ];
+                neighbours
+                    .into_iter()
+                    .flatten()
+                    .any(|j| pockets.is_large(w, j, min_cells, open))
+            });
+            if !borders_large {
+                for c in &frontier.cells {
+                    if let Some(f) = flags.get_mut(c.y as usize * w + c.x as usize) {
+                        *f &= !FRONTIER;
+                    }
+                }
+            }
+            borders_large
+        });
     }
 }
 
@@ -851,6 +916,70 @@ mod tests {
                 }
             }
             proptest::prop_assert!(obstacles > 10);
+        }
+    }
+
+    /// A walled 3 m square of explored floor with an unexplored square hole of `hole_cells`
+    /// cells a side in its middle.
+    fn walled_square_with_hole(hole_cells: u32, min_area_m2: f64) -> ObstacleMap {
+        let mut map = ObstacleMap::new(ObstacleMapConfig {
+            size_m: 10.0,
+            frontier_min_unexplored_area_m2: min_area_m2,
+            ..Default::default()
+        })
+        .unwrap();
+        let (lo, hi) = (70u32, 130u32);
+        let (h0, h1) = (100 - hole_cells / 2, 100 - hole_cells / 2 + hole_cells);
+        let mut free = Vec::new();
+        let mut wall = Vec::new();
+        for y in lo..=hi {
+            for x in lo..=hi {
+                let c = CellIndex::new(x, y);
+                if x == lo || x == hi || y == lo || y == hi {
+                    wall.push(c);
+                } else if !(h0..h1).contains(&x) || !(h0..h1).contains(&y) {
+                    free.push(c);
+                }
+            }
+        }
+        map.paint(wall, true);
+        map.paint(free, false);
+        map
+    }
+
+    #[test]
+    fn pockets_below_the_area_threshold_give_no_frontier() {
+        // 10 x 10 cells = 0.25 m^2 < 1.5 m^2: no frontier.
+        let small = walled_square_with_hole(10, 1.5);
+        assert!(small.frontiers().is_empty(), "{:?}", small.frontiers());
+        assert!(small.flags().iter().all(|f| f & FRONTIER == 0));
+        // The same pocket with the threshold off: one frontier around it.
+        let kept = walled_square_with_hole(10, 0.0);
+        assert_eq!(kept.frontiers().len(), 1);
+        // 30 x 30 cells = 2.25 m^2 >= 1.5 m^2: one frontier.
+        let large = walled_square_with_hole(30, 1.5);
+        assert_eq!(large.frontiers().len(), 1);
+        let f = &large.frontiers()[0];
+        assert!(f.size_cells() >= 4 * 30, "{}", f.size_cells());
+        // Just below and at the threshold: 24 x 24 = 1.44 m^2 drops, 25 x 25 = 1.5625 m^2 stays.
+        assert!(walled_square_with_hole(24, 1.5).frontiers().is_empty());
+        assert_eq!(walled_square_with_hole(25, 1.5).frontiers().len(), 1);
+    }
+
+    #[test]
+    fn pocket_area_out_of_range_is_rejected() {
+        for bad in [-1.0, f64::NAN, 1e9] {
+            let c = ObstacleMapConfig {
+                frontier_min_unexplored_area_m2: bad,
+                ..Default::default()
+            };
+            assert!(matches!(
+                c.validate(),
+                Err(MapError::InvalidConfig {
+                    field: "frontier_min_unexplored_area_m2",
+                    ..
+                })
+            ));
         }
     }
 
