@@ -1,21 +1,35 @@
 //! Benchmarks of SAIN's maps at the IIGN sensor's 640x480, on one core.
 //!
-//! Scene: a 20 m x 20 m house of 16 rooms (5 m x 5 m, 0.1 m walls, 0.9 m doors, one piece of
-//! furniture each), rendered exactly by `sain_core::maps::synthetic`. Targets: obstacle +
-//! explored + frontier update at most 1.5 ms per frame, value-map update at most 1 ms per
-//! frame, graph and room refresh of the explored house at most 10 ms.
+//! Per-frame maps run on frames of the built-in world exactly as `sain frames` exports them:
+//! three tours (episodes 0-2 of `generate_episodes(3, 2026, default)`, each 12 left turns, the
+//! shortest path to the goal, 12 left turns; at most 100 frames), each tour into maps of its
+//! own. Targets (issue 15): obstacle + explored + frontier + value map update at every pixel
+//! at most 1.5 ms per frame; `ObjectMap::integrate` at most 0.5 ms per detection (the
+//! built-in perception's noisy masks of the target category on the same frames).
 //!
-//! Run: `cargo bench --bench maps`.
+//! The graph and room refreshes run on a synthetic 20 m x 20 m house of 16 rooms (5 m x 5 m,
+//! 0.1 m walls, 0.9 m doors, one piece of furniture each), rendered exactly by
+//! `sain_core::maps::synthetic`, explored completely. Target: at most 10 ms.
+//!
+//! Setup prints what the pixel stride costs against every pixel on the tours (obstacle and
+//! explored IoU of the final maps). Run: `cargo bench --bench maps`.
 
 use std::sync::OnceLock;
 
 use glam::{DAffine3, DVec2, DVec3};
+use sain_core::maps::obstacle::cell_flags::{EXPLORED, OBSTACLE};
 use sain_core::maps::synthetic::BoxScene;
 use sain_core::{
-    DepthFrame, FrameView, GraphConfig, Grid, NodeKind, ObstacleMap, ObstacleMapConfig, RoomMap,
-    RoomMapConfig, TopologicalGraph, ValueMap,
+    DepthFrame, Detection, FrameView, GraphConfig, Grid, NodeKind, ObjectMap, ObjectMapConfig,
+    ObstacleMap, ObstacleMapConfig, RoomMap, RoomMapConfig, TopologicalGraph, ValueMap,
 };
-use sain_types::{CameraIntrinsics, DepthImage, Pose2};
+use sain_eval::agent_run::builtin_models;
+use sain_models::ops::{DetectionRequest, SegmentationRequest};
+use sain_models::FrameRef;
+use sain_perception_sim::{FrameTruth, SimPerceptionConfig};
+use sain_sim::episode::generate::{generate_episodes, EpisodeGeneratorConfig};
+use sain_sim::world::{EpisodeWorld, WorldConfig};
+use sain_types::{Action, CameraIntrinsics, DepthImage, Pose2};
 
 fn main() {
     divan::main();
@@ -60,8 +74,6 @@ struct Frame {
 }
 
 struct Data {
-    intrinsics: CameraIntrinsics,
-    frames: Vec<Frame>,
     /// The map after exploring every room, and the views of the 640x480 frames.
     explored: ObstacleMap,
     views: Vec<FrameView>,
@@ -134,12 +146,7 @@ fn data() -> &'static Data {
                 .expect("integrate");
             views.push(walker.last_view().expect("view").clone());
         }
-        Data {
-            intrinsics,
-            frames,
-            explored,
-            views,
-        }
+        Data { explored, views }
     })
 }
 
@@ -150,31 +157,289 @@ fn free_space() -> Grid<bool> {
         .expect("explored window")
 }
 
-/// Obstacle + explored + frontier update of one 640x480 frame (walking through the house).
-#[divan::bench]
-fn obstacle_explored_frontier_update(bencher: divan::Bencher) {
-    let d = data();
-    let mut map = ObstacleMap::new(ObstacleMapConfig::default()).expect("map");
-    let mut k = 0usize;
-    let mut step = |map: &mut ObstacleMap| {
-        let f = &d.frames[k % d.frames.len()];
-        map.integrate(&DepthFrame {
-            depth_m: &f.depth,
-            intrinsics: &d.intrinsics,
-            odom_from_camera: &f.odom_from_camera,
-            frame_id: k as u64,
-        })
-        .expect("integrate");
-        k += 1;
-    };
-    for _ in 0..d.frames.len() {
-        step(&mut map);
+/// Seed of the tours' episodes (as the agent step benchmark).
+const EPISODE_SEED: u64 = 2026;
+/// Most frames per tour.
+const MAX_TOUR_FRAMES: usize = 100;
+
+/// One exported frame: depth and camera pose in the odometry frame.
+struct WorldFrame {
+    depth: DepthImage,
+    odom_from_camera: DAffine3,
+}
+
+/// One detection of the target category: the frame and the mask.
+struct WorldDetection {
+    frame: usize,
+    category: String,
+    mask: Vec<bool>,
+}
+
+/// One tour of the built-in world.
+struct Tour {
+    intrinsics: CameraIntrinsics,
+    frames: Vec<WorldFrame>,
+    detections: Vec<WorldDetection>,
+}
+
+/// The tour of `sain frames`: 12 left turns, the shortest path to the goal, 12 left turns.
+fn tour_action(world: &EpisodeWorld, step: usize) -> Option<Action> {
+    const SPIN: usize = 12;
+    if step < SPIN {
+        return Some(Action::TurnLeft);
     }
-    // Four rooms of 25 m2 were walked through: most of them is seen, and doors leave frontiers.
-    let area = map.explored_area_m2();
-    assert!(area > 40.0 && area < 110.0, "explored {area} m2");
-    assert!(!map.frontiers().is_empty());
-    bencher.bench_local(|| step(&mut map));
+    if let Some(action) = world.shortest_path_action(0.2) {
+        return Some(action);
+    }
+    let turned = world
+        .log()
+        .trajectory
+        .windows(2)
+        .rev()
+        .take_while(|w| w[0].position_m == w[1].position_m)
+        .count();
+    (turned < SPIN).then_some(Action::TurnLeft)
+}
+
+fn tours() -> &'static [Tour] {
+    static TOURS: OnceLock<Vec<Tour>> = OnceLock::new();
+    TOURS.get_or_init(|| {
+        let episodes = generate_episodes(3, EPISODE_SEED, &EpisodeGeneratorConfig::default())
+            .expect("episodes");
+        let config = WorldConfig::default();
+        let perception = SimPerceptionConfig::default();
+        let mut tours = Vec::new();
+        for episode in &episodes {
+            let mut world = EpisodeWorld::new(episode, &config).expect("world");
+            let models =
+                builtin_models(&world, config.camera, episode, &perception).expect("models");
+            let category = episode.target_category.name().to_string();
+            let mut observation = world.reset();
+            let intrinsics = observation.intrinsics;
+            let mut frames = Vec::new();
+            let mut detections = Vec::new();
+            let mut step = 0usize;
+            loop {
+                models.perception.publish(FrameTruth::new(
+                    world.frame_id(),
+                    world.frame(),
+                    world.pose_in_world(),
+                ));
+                let image = FrameRef::new(&observation.rgb, observation.frame_id);
+                let found = models
+                    .models
+                    .perception
+                    .detect(image, &DetectionRequest::phrase(category.clone()))
+                    .expect("detect");
+                for det in found.detections {
+                    let mask = models
+                        .models
+                        .perception
+                        .segment(image, &SegmentationRequest { box_px: det.box_px })
+                        .expect("segment")
+                        .mask;
+                    if mask.area_px() >= 40 {
+                        detections.push(WorldDetection {
+                            frame: frames.len(),
+                            category: category.clone(),
+                            mask: mask.bits().to_vec(),
+                        });
+                    }
+                }
+                frames.push(WorldFrame {
+                    depth: observation.depth_m.clone(),
+                    odom_from_camera: observation.odom_from_camera,
+                });
+                if frames.len() >= MAX_TOUR_FRAMES || world.is_done() {
+                    break;
+                }
+                let Some(action) = tour_action(&world, step) else {
+                    break;
+                };
+                step += 1;
+                observation = world.step(&action).expect("step").observation;
+            }
+            tours.push(Tour {
+                intrinsics,
+                frames,
+                detections,
+            });
+        }
+        report_stride_accuracy(&tours);
+        tours
+    })
+}
+
+fn integrate(map: &mut ObstacleMap, tour: &Tour, k: usize) {
+    let f = &tour.frames[k];
+    map.integrate(&DepthFrame {
+        depth_m: &f.depth,
+        intrinsics: &tour.intrinsics,
+        odom_from_camera: &f.odom_from_camera,
+        frame_id: k as u64,
+    })
+    .expect("integrate");
+}
+
+/// Intersection over union of the cells with `flag` set in two maps of one grid.
+fn iou(a: &ObstacleMap, b: &ObstacleMap, flag: u8) -> f64 {
+    let (mut both, mut either) = (0u64, 0u64);
+    for (x, y) in a.flags().iter().zip(b.flags()) {
+        let (p, q) = (x & flag != 0, y & flag != 0);
+        both += u64::from(p && q);
+        either += u64::from(p || q);
+    }
+    if either == 0 {
+        1.0
+    } else {
+        both as f64 / either as f64
+    }
+}
+
+/// Prints, per stride, the obstacle and explored IoU of each tour's final map against the
+/// map at every pixel.
+fn report_stride_accuracy(tours: &[Tour]) {
+    let map_at = |tour: &Tour, stride: u32| {
+        let mut map = ObstacleMap::new(ObstacleMapConfig {
+            pixel_stride: stride,
+            ..Default::default()
+        })
+        .expect("map");
+        for k in 0..tour.frames.len() {
+            integrate(&mut map, tour, k);
+        }
+        map
+    };
+    let full: Vec<ObstacleMap> = tours.iter().map(|t| map_at(t, 1)).collect();
+    for stride in [2, 3, 4] {
+        let mut line = format!("stride {stride} vs every pixel:");
+        for (tour, reference) in tours.iter().zip(&full) {
+            let map = map_at(tour, stride);
+            line += &format!(
+                " [{} frames: obstacle IoU {:.3}, explored IoU {:.3}, {} vs {} frontiers]",
+                tour.frames.len(),
+                iou(&map, reference, OBSTACLE),
+                iou(&map, reference, EXPLORED),
+                map.frontiers().len(),
+                reference.frontiers().len()
+            );
+        }
+        eprintln!("{line}");
+    }
+}
+
+/// Obstacle + explored + frontier update of one 640x480 frame of the built-in world, every
+/// `pixel_stride`-th pixel.
+#[divan::bench(args = [1, 2])]
+fn obstacle_explored_frontier_update(bencher: divan::Bencher, pixel_stride: u32) {
+    let tours = tours();
+    let mut maps: Vec<ObstacleMap> = tours
+        .iter()
+        .map(|_| {
+            ObstacleMap::new(ObstacleMapConfig {
+                pixel_stride,
+                ..Default::default()
+            })
+            .expect("map")
+        })
+        .collect();
+    let order: Vec<(usize, usize)> = tours
+        .iter()
+        .enumerate()
+        .flat_map(|(t, tour)| (0..tour.frames.len()).map(move |k| (t, k)))
+        .collect();
+    // One pass first, so that the timed passes run on maps of the explored tours.
+    for &(t, k) in &order {
+        integrate(&mut maps[t], &tours[t], k);
+    }
+    assert!(maps.iter().all(|m| m.explored_area_m2() > 10.0));
+    let mut n = 0usize;
+    bencher.bench_local(|| {
+        let (t, k) = order[n % order.len()];
+        integrate(&mut maps[t], &tours[t], k);
+        n += 1;
+    });
+}
+
+/// Obstacle + explored + frontier + value map update of one 640x480 frame of the built-in
+/// world, every `pixel_stride`-th pixel: the per-frame map work of the agent.
+#[divan::bench(args = [1, 2])]
+fn per_frame_maps_update(bencher: divan::Bencher, pixel_stride: u32) {
+    let tours = tours();
+    let mut maps: Vec<(ObstacleMap, ValueMap)> = tours
+        .iter()
+        .map(|_| {
+            let m = ObstacleMap::new(ObstacleMapConfig {
+                pixel_stride,
+                ..Default::default()
+            })
+            .expect("map");
+            let v = ValueMap::new(*m.geometry());
+            (m, v)
+        })
+        .collect();
+    let order: Vec<(usize, usize)> = tours
+        .iter()
+        .enumerate()
+        .flat_map(|(t, tour)| (0..tour.frames.len()).map(move |k| (t, k)))
+        .collect();
+    let step = |maps: &mut Vec<(ObstacleMap, ValueMap)>, t: usize, k: usize| {
+        let (m, v) = &mut maps[t];
+        integrate(m, &tours[t], k);
+        let view = m.last_view().expect("view");
+        v.integrate(view, (k % 7) as f32 / 7.0).expect("value");
+    };
+    for &(t, k) in &order {
+        step(&mut maps, t, k);
+    }
+    let mut n = 0usize;
+    bencher.bench_local(|| {
+        let (t, k) = order[n % order.len()];
+        step(&mut maps, t, k);
+        n += 1;
+    });
+}
+
+/// `ObjectMap::integrate` of one detection (the built-in perception's noisy mask of a
+/// target-category object), in tour order, each tour into an object map of its own.
+#[divan::bench]
+fn object_map_integrate(bencher: divan::Bencher) {
+    let tours = tours();
+    let mut maps: Vec<ObjectMap> = tours
+        .iter()
+        .map(|_| ObjectMap::new(ObjectMapConfig::default()).expect("object map"))
+        .collect();
+    let order: Vec<(usize, usize)> = tours
+        .iter()
+        .enumerate()
+        .flat_map(|(t, tour)| (0..tour.detections.len()).map(move |d| (t, d)))
+        .collect();
+    assert!(order.len() >= 10, "{} detections", order.len());
+    let integrate_one = |maps: &mut Vec<ObjectMap>, t: usize, d: usize| {
+        let tour = &tours[t];
+        let det = &tour.detections[d];
+        let f = &tour.frames[det.frame];
+        maps[t]
+            .integrate(&Detection {
+                mask: &det.mask,
+                depth_m: &f.depth,
+                intrinsics: &tour.intrinsics,
+                odom_from_camera: &f.odom_from_camera,
+                category: &det.category,
+                frame_id: det.frame as u64,
+            })
+            .expect("integrate")
+    };
+    // One pass first, as the agent's maps hold the candidates seen before.
+    for &(t, d) in &order {
+        integrate_one(&mut maps, t, d);
+    }
+    let mut n = 0usize;
+    bencher.bench_local(|| {
+        let (t, d) = order[n % order.len()];
+        n += 1;
+        integrate_one(&mut maps, t, d)
+    });
 }
 
 /// Value-map update of one 640x480 frame's view.

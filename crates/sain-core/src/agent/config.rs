@@ -166,6 +166,30 @@ impl Default for MapsConfig {
     }
 }
 
+impl MapsConfig {
+    /// Checks every map setting; the error names the field (`maps.obstacle.pixel_stride`).
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let named = |section: &str, e: crate::maps::MapError| match e {
+            crate::maps::MapError::InvalidConfig { field, reason } => ConfigError {
+                field: format!("maps.{section}.{field}"),
+                problem: reason,
+            },
+            other => wrap(&format!("maps.{section}"), other),
+        };
+        self.obstacle.validate().map_err(|e| named("obstacle", e))?;
+        self.object.validate().map_err(|e| named("object", e))?;
+        self.graph.validate().map_err(|e| named("graph", e))?;
+        self.room.validate().map_err(|e| named("room", e))?;
+        if self.refresh_every_steps == 0 {
+            return Err(ConfigError {
+                field: "maps.refresh_every_steps".to_string(),
+                problem: "must be positive".to_string(),
+            });
+        }
+        positive("maps.frontier_radius_m", self.frontier_radius_m)
+    }
+}
+
 /// Settings of exploration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -267,10 +291,7 @@ fn wrap(field: &str, e: impl std::fmt::Display) -> ConfigError {
 impl AgentConfig {
     /// Checks every setting.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        self.maps
-            .obstacle
-            .validate()
-            .map_err(|e| wrap("maps.obstacle", e))?;
+        self.maps.validate()?;
         self.route.validate().map_err(|e| wrap("route", e))?;
         self.scoring.validate().map_err(|e| wrap("scoring", e))?;
         self.control.validate().map_err(|e| wrap("control", e))?;

@@ -22,10 +22,15 @@ pub struct PlannerConfig {
     pub window_margin_m: f64,
     /// Largest number of cell expansions of one search.
     pub max_expansions: usize,
-    /// Plans first on the grid with blocked cells grown by this margin, so that paths keep
-    /// clear of corners that the discrete controller would clip; falls back to the plain
-    /// grid when that finds no path, metres.
+    /// Prefers a path on the grid with blocked cells grown by this margin, so that paths keep
+    /// clear of corners that the discrete controller would clip, metres. The plain grid is
+    /// searched first (no path there: no path at all); the grown grid's search is then cut
+    /// at `clearance_max_detour_ratio` times the plain path's cost, and the plain path is
+    /// taken when it finds none within that.
     pub preferred_clearance_m: f64,
+    /// The clearance path is taken only when it costs at most this many times the plain
+    /// path (at least 1).
+    pub clearance_max_detour_ratio: f64,
 }
 
 impl Default for PlannerConfig {
@@ -36,6 +41,7 @@ impl Default for PlannerConfig {
             window_margin_m: 2.0,
             max_expansions: 4_000_000,
             preferred_clearance_m: 0.1,
+            clearance_max_detour_ratio: 1.5,
         }
     }
 }
@@ -193,6 +199,15 @@ impl PlannerConfig {
         non_negative("start_escape_radius_m", self.start_escape_radius_m)?;
         non_negative("window_margin_m", self.window_margin_m)?;
         non_negative("preferred_clearance_m", self.preferred_clearance_m)?;
+        if !(self.clearance_max_detour_ratio >= 1.0 && self.clearance_max_detour_ratio <= 100.0) {
+            return Err(ControlError::InvalidConfig {
+                field: "clearance_max_detour_ratio",
+                reason: format!(
+                    "must be in [1, 100], got {}",
+                    self.clearance_max_detour_ratio
+                ),
+            });
+        }
         if self.max_expansions == 0 {
             return Err(ControlError::InvalidConfig {
                 field: "max_expansions",

@@ -49,7 +49,7 @@ pub use controller::{
     action_towards, heading_error_rad, turn_towards_yaw, FollowStep, PathFollower,
 };
 pub use error::ControlError;
-pub use navgrid::{CellClass, NavGrid};
+pub use navgrid::{CellClass, ClearanceGrid, NavGrid};
 pub use overlay::BlockedOverlay;
 pub use planner::{line_of_sight, string_pull, PlanGoal, PlannedPath, Planner};
 pub use stuck::{

@@ -186,27 +186,12 @@ impl NavGrid {
             return self.clone();
         }
         let g = *self.geometry();
-        let open: Vec<bool> = self
-            .as_slice()
-            .iter()
-            .map(|c| *c != CellClass::Blocked)
-            .collect();
-        let Ok(open) = Grid::from_raw(g, open) else {
-            return self.clone();
-        };
-        let d = chamfer_distance(&open);
-        let limit = radius_m / g.resolution_m * CHAMFER_UNITS_PER_CELL as f64;
+        let near = near_blocked_full(self, radius_m);
         let data = self
             .as_slice()
             .iter()
-            .zip(d.as_slice())
-            .map(|(c, &du)| {
-                if (du as f64) <= limit {
-                    CellClass::Blocked
-                } else {
-                    *c
-                }
-            })
+            .zip(&near)
+            .map(|(c, &n)| if n { CellClass::Blocked } else { *c })
             .collect();
         match Grid::from_raw(g, data) {
             Ok(cells) => NavGrid { cells },
@@ -218,6 +203,230 @@ impl NavGrid {
     pub fn as_slice(&self) -> &[CellClass] {
         self.cells.as_slice()
     }
+}
+
+/// The planning grid with its blocked cells grown by a clearance radius (as
+/// [`NavGrid::dilated`]), kept up to date from one planning grid to the next: only the cells
+/// near a cell whose blocked state changed (or near the window's new or lost edges) are
+/// re-tested, against the blocked cells under a fixed set of offsets.
+#[derive(Debug, Clone, Default)]
+pub struct ClearanceGrid {
+    radius_m: f64,
+    /// Offsets whose 3-4 chamfer length is within the radius (symmetric, includes `(0, 0)`).
+    offsets: Vec<(i64, i64)>,
+    /// Largest `|dx|` or `|dy|` of the offsets.
+    reach: i64,
+    /// The last planning grid, and per cell whether a blocked cell lies within the radius.
+    last: Option<(NavGrid, Vec<bool>)>,
+    /// The last grown grid.
+    wide: Option<NavGrid>,
+    /// Cells to re-test (stamped with `epoch`).
+    stamps: Vec<u32>,
+    epoch: u32,
+    queue: Vec<usize>,
+}
+
+impl ClearanceGrid {
+    /// The grid `nav` with every cell within `radius_m` of a blocked cell (or of the grid's
+    /// edge) blocked; equal to `nav.dilated(radius_m)`.
+    pub fn update(&mut self, nav: &NavGrid, radius_m: f64) -> &NavGrid {
+        if !(radius_m.is_finite() && radius_m > 0.0) {
+            self.last = None;
+            return self.wide.insert(nav.clone());
+        }
+        let g = *nav.geometry();
+        if self.radius_m != radius_m
+            || self
+                .last
+                .as_ref()
+                .is_some_and(|(l, _)| l.geometry().resolution_m != g.resolution_m)
+        {
+            self.set_radius(radius_m, g.resolution_m);
+        }
+        let near = match self.last.take() {
+            Some((old, old_near)) => self
+                .update_near(&old, old_near, nav)
+                .unwrap_or_else(|| near_blocked_full(nav, radius_m)),
+            None => near_blocked_full(nav, radius_m),
+        };
+        let data = nav
+            .as_slice()
+            .iter()
+            .zip(&near)
+            .map(|(c, &n)| if n { CellClass::Blocked } else { *c })
+            .collect();
+        let wide = match Grid::from_raw(g, data) {
+            Ok(cells) => NavGrid { cells },
+            Err(_) => nav.dilated(radius_m),
+        };
+        self.last = Some((nav.clone(), near));
+        self.wide.insert(wide)
+    }
+
+    fn set_radius(&mut self, radius_m: f64, resolution_m: f64) {
+        self.radius_m = radius_m;
+        let limit = radius_m / resolution_m * CHAMFER_UNITS_PER_CELL as f64;
+        let r = (radius_m / resolution_m).ceil().min(1.0e4) as i64;
+        self.offsets.clear();
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (a, b) = (dx.abs().max(dy.abs()), dx.abs().min(dy.abs()));
+                let chamfer = 3 * (a - b) + 4 * b;
+                if (chamfer as f64) <= limit {
+                    self.offsets.push((dx, dy));
+                }
+            }
+        }
+        self.reach = self
+            .offsets
+            .iter()
+            .map(|&(dx, dy)| dx.abs().max(dy.abs()))
+            .max()
+            .unwrap_or(0);
+        self.last = None;
+    }
+
+    /// The near-blocked flags of `nav` from those of `old`, or `None` when the grids do not
+    /// share their cell alignment or overlap too little for an update to pay.
+    fn update_near(
+        &mut self,
+        old: &NavGrid,
+        old_near: Vec<bool>,
+        nav: &NavGrid,
+    ) -> Option<Vec<bool>> {
+        let (g, og) = (*nav.geometry(), *old.geometry());
+        let (dx, dy) = g.offset_of(&og)?;
+        let (w, h) = (g.width_cells as i64, g.height_cells as i64);
+        let (ow, oh) = (og.width_cells as i64, og.height_cells as i64);
+        // The overlap, in new cells.
+        let (x0, y0) = (dx.max(0), dy.max(0));
+        let (x1, y1) = ((dx + ow).min(w), (dy + oh).min(h));
+        if x1 <= x0 || y1 <= y0 || 2 * (x1 - x0) * (y1 - y0) < w * h {
+            return None;
+        }
+        let n = g.cell_count();
+        let mut near = vec![false; n];
+        if self.stamps.len() < n {
+            self.stamps.resize(n, 0);
+        }
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.stamps.iter_mut().for_each(|s| *s = 0);
+            self.epoch = 1;
+        }
+        self.queue.clear();
+        let blocked = |c: CellClass| c == CellClass::Blocked;
+        let new_cells = nav.as_slice();
+        let (old_cells, reach) = (old.as_slice(), self.reach);
+        // Every cell whose blocked state differs between the two views (a cell off a grid is
+        // blocked in it) marks its offsets' cells for a re-test.
+        let mut changed: Vec<(i64, i64)> = Vec::new();
+        for y in 0..h {
+            let row = (y * w) as usize;
+            let Some(new_row) = new_cells.get(row..row + w as usize) else {
+                continue;
+            };
+            let oyc = y - dy;
+            let (sx0, sx1) = if oyc >= 0 && oyc < oh {
+                (x0, x1)
+            } else {
+                (0, 0)
+            };
+            if sx1 > sx0 {
+                let old_row = (oyc * ow + (sx0 - dx)) as usize;
+                let len = (sx1 - sx0) as usize;
+                let (Some(seg_new), Some(seg_old), Some(near_seg), Some(old_near_seg)) = (
+                    new_row.get(sx0 as usize..sx1 as usize),
+                    old_cells.get(old_row..old_row + len),
+                    near.get_mut(row + sx0 as usize..row + sx1 as usize),
+                    old_near.get(old_row..old_row + len),
+                ) else {
+                    continue;
+                };
+                near_seg.copy_from_slice(old_near_seg);
+                if seg_new != seg_old {
+                    for (k, (&a, &b)) in seg_new.iter().zip(seg_old).enumerate() {
+                        if blocked(a) != blocked(b) {
+                            changed.push((sx0 + k as i64, y));
+                        }
+                    }
+                }
+            }
+            // Cells the old grid did not hold: blocked in its view.
+            for x in (0..w).filter(|&x| x < sx0 || x >= sx1) {
+                self.queue.push(row + x as usize);
+                if new_row.get(x as usize).is_some_and(|&c| !blocked(c)) {
+                    changed.push((x, y));
+                }
+            }
+        }
+        // Cells of the old grid that the new one lost are blocked now: re-test the cells
+        // within reach of the new edges that the old grid extended past.
+        let lost = dx < 0 || dy < 0 || dx + ow > w || dy + oh > h;
+        if lost {
+            for y in 0..h {
+                for x in 0..w {
+                    let near_edge = x < reach || y < reach || x >= w - reach || y >= h - reach;
+                    if near_edge {
+                        self.queue.push((y * w + x) as usize);
+                    }
+                }
+            }
+        }
+        for &(cx, cy) in &changed {
+            for &(ox, oy) in &self.offsets {
+                let (x, y) = (cx + ox, cy + oy);
+                if x >= 0 && y >= 0 && x < w && y < h {
+                    self.queue.push((y * w + x) as usize);
+                }
+            }
+        }
+        let epoch = self.epoch;
+        for k in 0..self.queue.len() {
+            let Some(&i) = self.queue.get(k) else {
+                continue;
+            };
+            match self.stamps.get_mut(i) {
+                Some(s) if *s != epoch => *s = epoch,
+                _ => continue,
+            }
+            let (x, y) = (i as i64 % w, i as i64 / w);
+            let hit = self.offsets.iter().any(|&(ox, oy)| {
+                let (nx, ny) = (x + ox, y + oy);
+                nx < 0
+                    || ny < 0
+                    || nx >= w
+                    || ny >= h
+                    || new_cells
+                        .get((ny * w + nx) as usize)
+                        .is_none_or(|&c| blocked(c))
+            });
+            if let Some(v) = near.get_mut(i) {
+                *v = hit;
+            }
+        }
+        Some(near)
+    }
+}
+
+/// Per cell of `nav`, whether a blocked cell (or the grid's edge) lies within `radius_m`
+/// (3-4 chamfer distance), from one distance transform.
+fn near_blocked_full(nav: &NavGrid, radius_m: f64) -> Vec<bool> {
+    let g = *nav.geometry();
+    let open: Vec<bool> = nav
+        .as_slice()
+        .iter()
+        .map(|c| *c != CellClass::Blocked)
+        .collect();
+    let Ok(open) = Grid::from_raw(g, open) else {
+        return vec![true; g.cell_count()];
+    };
+    let d = chamfer_distance(&open);
+    let limit = radius_m / g.resolution_m * CHAMFER_UNITS_PER_CELL as f64;
+    d.as_slice()
+        .iter()
+        .map(|&du| (du as f64) <= limit)
+        .collect()
 }
 
 #[cfg(test)]
@@ -256,5 +465,59 @@ mod tests {
                 .unwrap(),
             true
         ));
+    }
+
+    #[test]
+    fn clearance_grid_updates_equal_a_fresh_dilation() {
+        // A sequence of windows of one map (growing, shifting, shrinking) with obstacles
+        // added and removed: every update equals `dilated` of the same grid.
+        let base = GridGeometry::new(0.05, DVec2::ZERO, 200, 200).unwrap();
+        let mut cells = Grid::filled(base, CellClass::Unknown);
+        let mut rng = 12345u64;
+        let mut next = move || {
+            rng = rng
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (rng >> 33) as u32
+        };
+        let mut clearance = ClearanceGrid::default();
+        let windows = [
+            (50, 50, 100, 100),
+            (50, 50, 100, 100),
+            (45, 50, 110, 100),
+            (40, 40, 130, 120),
+            (60, 40, 130, 120),
+            (60, 40, 130, 120),
+            (10, 10, 190, 190),
+            (12, 10, 190, 190),
+        ];
+        for (step, &(x0, y0, x1, y1)) in windows.iter().enumerate() {
+            for _ in 0..300 {
+                let c = CellIndex::new(next() % 200, next() % 200);
+                let class = match next() % 4 {
+                    0 => CellClass::Blocked,
+                    1 => CellClass::Unknown,
+                    _ => CellClass::Free,
+                };
+                if let Some(v) = cells.get_mut(c) {
+                    *v = class;
+                }
+            }
+            let rect = CellRect { x0, y0, x1, y1 };
+            let g = base.window(&rect).unwrap();
+            let data = (y0..y1)
+                .flat_map(|y| (x0..x1).map(move |x| CellIndex::new(x, y)))
+                .map(|c| *cells.get(c).unwrap())
+                .collect();
+            let nav = NavGrid::new(Grid::from_raw(g, data).unwrap());
+            for radius_m in [0.1, 0.1] {
+                let expected = nav.dilated(radius_m);
+                assert_eq!(clearance.update(&nav, radius_m), &expected, "step {step}");
+            }
+        }
+        // Another radius, then no radius.
+        let nav = NavGrid::new(Grid::filled(base, CellClass::Free));
+        assert_eq!(clearance.update(&nav, 0.23), &nav.dilated(0.23));
+        assert_eq!(clearance.update(&nav, 0.0), &nav);
     }
 }

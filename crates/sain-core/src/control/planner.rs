@@ -14,6 +14,7 @@ use std::collections::BinaryHeap;
 
 use glam::DVec2;
 
+use super::navgrid::ClearanceGrid;
 use super::{ControlError, NavGrid, PlannerConfig};
 use crate::maps::CellIndex;
 
@@ -183,6 +184,12 @@ pub struct Planner {
     stamp: Vec<u32>,
     generation: u32,
     heap: BinaryHeap<Reverse<(u64, u64, u32)>>,
+    /// The grid with blocked cells grown by the preferred clearance, updated per plan.
+    clearance: ClearanceGrid,
+    /// Largest path cost (f = g + h) the current search may reach, cost units.
+    cost_cap: u64,
+    /// Cells expanded by the searches of the last `plan` or `plan_to_any`.
+    last_expanded_cells: usize,
 }
 
 impl Planner {
@@ -196,7 +203,55 @@ impl Planner {
             stamp: Vec::new(),
             generation: 0,
             heap: BinaryHeap::new(),
+            clearance: ClearanceGrid::default(),
+            cost_cap: u64::MAX,
+            last_expanded_cells: 0,
         })
+    }
+
+    /// Cells expanded by all searches of the last [`Planner::plan`] or
+    /// [`Planner::plan_to_any`] (plain, clearance and refinement searches together).
+    pub fn last_expanded_cells(&self) -> usize {
+        self.last_expanded_cells
+    }
+
+    /// Cost of a cell path, cost units.
+    fn path_cost(cells: &[CellIndex]) -> u64 {
+        cells
+            .windows(2)
+            .map(|w| match w {
+                [a, b] if a.x != b.x && a.y != b.y => DIAGONAL,
+                _ => STRAIGHT,
+            })
+            .sum()
+    }
+
+    /// The cost cap of a clearance search after a plain path of `plain_cost`.
+    fn detour_cap(&self, plain_cost: u64) -> u64 {
+        let ratio = self.config.clearance_max_detour_ratio.max(1.0);
+        // One straight step of slack: the clearance search may start from an escape cell.
+        let cap = plain_cost as f64 * ratio + STRAIGHT as f64;
+        if cap < u64::MAX as f64 {
+            cap as u64
+        } else {
+            u64::MAX
+        }
+    }
+
+    /// Runs `search` on the grid grown by the preferred clearance with the cost cap set.
+    fn with_clearance<T>(
+        &mut self,
+        nav: &NavGrid,
+        cap: u64,
+        search: impl FnOnce(&mut Self, &NavGrid) -> Result<T, ControlError>,
+    ) -> Result<T, ControlError> {
+        let mut clearance = std::mem::take(&mut self.clearance);
+        let wide = clearance.update(nav, self.config.preferred_clearance_m);
+        self.cost_cap = cap;
+        let found = search(self, wide);
+        self.cost_cap = u64::MAX;
+        self.clearance = clearance;
+        found
     }
 
     /// The settings.
@@ -210,22 +265,26 @@ impl Planner {
     /// agent in an inflated band) is left through the nearest passable cell within the escape
     /// radius. Fails with [`ControlError::NoPath`] when no goal cell is reachable.
     ///
-    /// With a `preferred_clearance_m`, the search first runs on the grid with blocked cells
-    /// grown by it and falls back to the plain grid when that fails.
+    /// With a `preferred_clearance_m`, the plain path found is replaced by one on the grid
+    /// with blocked cells grown by it, when that costs at most `clearance_max_detour_ratio`
+    /// times as much (that search stops at the cap: it never sweeps the window for a path the
+    /// plain grid already has).
     pub fn plan(
         &mut self,
         nav: &NavGrid,
         start_in_odom_m: DVec2,
         goal: PlanGoal,
     ) -> Result<PlannedPath, ControlError> {
-        let c = self.config.preferred_clearance_m;
-        if c > 0.0 {
-            let wide = nav.dilated(c);
-            if let Ok(path) = self.plan_on(&wide, start_in_odom_m, goal) {
-                return Ok(path);
-            }
+        self.last_expanded_cells = 0;
+        let plain = self.plan_on(nav, start_in_odom_m, goal)?;
+        if self.config.preferred_clearance_m <= 0.0 {
+            return Ok(plain);
         }
-        self.plan_on(nav, start_in_odom_m, goal)
+        let cap = self.detour_cap(Self::path_cost(&plain.cells));
+        let wide = self.with_clearance(nav, cap, |planner, wide| {
+            planner.plan_on(wide, start_in_odom_m, goal)
+        });
+        Ok(wide.unwrap_or(plain))
     }
 
     fn plan_on(
@@ -310,27 +369,18 @@ impl Planner {
         start_in_odom_m: DVec2,
         is_goal: impl Fn(CellIndex) -> bool,
     ) -> Result<PlannedPath, ControlError> {
-        let c = self.config.preferred_clearance_m;
-        if c > 0.0 {
-            let wide = nav.dilated(c);
-            let found = self.plan_with(
-                &wide,
-                start_in_odom_m,
-                |x, y| x >= 0 && y >= 0 && is_goal(CellIndex::new(x as u32, y as u32)),
-                |_, _| 0,
-                || "a cell of the goal set".to_string(),
-            );
-            if let Ok(path) = found {
-                return Ok(path);
-            }
+        let goal = |x: i64, y: i64| x >= 0 && y >= 0 && is_goal(CellIndex::new(x as u32, y as u32));
+        let describe = || "a cell of the goal set".to_string();
+        self.last_expanded_cells = 0;
+        let plain = self.plan_with(nav, start_in_odom_m, goal, |_, _| 0, describe)?;
+        if self.config.preferred_clearance_m <= 0.0 {
+            return Ok(plain);
         }
-        self.plan_with(
-            nav,
-            start_in_odom_m,
-            |x, y| x >= 0 && y >= 0 && is_goal(CellIndex::new(x as u32, y as u32)),
-            |_, _| 0,
-            || "a cell of the goal set".to_string(),
-        )
+        let cap = self.detour_cap(Self::path_cost(&plain.cells));
+        let wide = self.with_clearance(nav, cap, |planner, wide| {
+            planner.plan_with(wide, start_in_odom_m, goal, |_, _| 0, describe)
+        });
+        Ok(wide.unwrap_or(plain))
     }
 
     fn plan_with(
@@ -461,10 +511,12 @@ impl Planner {
             }
             let (x, y) = (i as i64 % w, i as i64 / w);
             if is_goal(x, y) {
+                self.last_expanded_cells += expanded;
                 return Ok(self.trace(&g, iu));
             }
             expanded += 1;
             if expanded > self.config.max_expansions {
+                self.last_expanded_cells += expanded;
                 return Err(ControlError::SearchLimit {
                     limit: self.config.max_expansions,
                 });
@@ -493,13 +545,17 @@ impl Planner {
                 if *s == gen && *c <= ng {
                     continue;
                 }
+                let nh = heuristic(nx, ny);
+                if ng.saturating_add(nh) > self.cost_cap {
+                    continue; // beyond the cost cap: no path through here is wanted
+                }
                 *s = gen;
                 *c = ng;
                 *p = i;
-                let nh = heuristic(nx, ny);
                 self.heap.push(Reverse((ng + nh, nh, ni as u32)));
             }
         }
+        self.last_expanded_cells += expanded;
         Err(ControlError::NoPath {
             expanded,
             goal: describe(),
@@ -633,6 +689,58 @@ mod tests {
         let wide = nav.dilated(0.1);
         assert_eq!(wide.class(CellIndex::new(12, 10)), CellClass::Blocked);
         assert_eq!(wide.class(CellIndex::new(13, 10)), CellClass::Free);
+    }
+
+    #[test]
+    fn a_gap_too_narrow_for_clearance_does_not_sweep_the_window() {
+        // A 20 m x 20 m grid split by a wall with a 0.1 m gap: the grown grid has no path, and
+        // sweeping the start's half of it (80000 cells) before taking the plain path was what
+        // used to happen.
+        let mut nav = open(400, 400);
+        for y in 0..400 {
+            if !(200..202).contains(&y) {
+                nav.set(CellIndex::new(200, y), CellClass::Blocked);
+            }
+        }
+        let mut p = Planner::new(PlannerConfig::default()).unwrap();
+        let start = nav.centre_of(CellIndex::new(185, 200));
+        for goal in [
+            PlanGoal::Cell(CellIndex::new(215, 201)),
+            PlanGoal::Point {
+                point_in_odom_m: nav.centre_of(CellIndex::new(215, 201)),
+                radius_m: 0.2,
+            },
+        ] {
+            let path = p.plan(&nav, start, goal).unwrap();
+            assert_valid(&nav, &path, true);
+            assert!(path.cells.iter().any(|c| c.x == 200));
+            assert!(
+                p.last_expanded_cells() < 10_000,
+                "{} cells expanded",
+                p.last_expanded_cells()
+            );
+        }
+        let path = p
+            .plan_to_any(&nav, start, |c| c.x == 215 && c.y == 201)
+            .unwrap();
+        assert_valid(&nav, &path, true);
+        assert!(
+            p.last_expanded_cells() < 40_000,
+            "{}",
+            p.last_expanded_cells()
+        );
+        // Where the clearance path exists at a small detour, it is still taken.
+        let mut nav = open(400, 400);
+        for y in 0..400 {
+            if !(200..202).contains(&y) && !(206..226).contains(&y) {
+                nav.set(CellIndex::new(200, y), CellClass::Blocked);
+            }
+        }
+        let path = p
+            .plan(&nav, start, PlanGoal::Cell(CellIndex::new(215, 201)))
+            .unwrap();
+        let wide = nav.dilated(0.1);
+        assert!(path.cells.iter().all(|c| wide.passable(*c, true)));
     }
 
     fn assert_valid(nav: &NavGrid, path: &PlannedPath, unknown: bool) {

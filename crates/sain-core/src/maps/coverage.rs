@@ -21,6 +21,10 @@ pub struct CoverageHistory {
     frames: Vec<FrameCoverage>,
     counts: Vec<u32>,
     touched: Vec<u32>,
+    /// Width of the grid, cells.
+    grid_width_cells: u32,
+    /// The block column of every grid column.
+    block_column_of_x: Vec<u32>,
 }
 
 impl CoverageHistory {
@@ -36,6 +40,8 @@ impl CoverageHistory {
             frames: Vec::new(),
             counts: vec![0; blocks_w as usize * blocks_h as usize],
             touched: Vec::new(),
+            grid_width_cells: geometry.width_cells,
+            block_column_of_x: (0..geometry.width_cells).map(|x| x / b).collect(),
         }
     }
 
@@ -69,6 +75,28 @@ impl CoverageHistory {
                 self.touched.push(b);
             }
             *c += 1;
+        }
+    }
+
+    /// Counts visible cells of grid row `y` of the frame being recorded, given as row-major
+    /// indices of the grid (cells of other rows are ignored).
+    pub fn add_row(&mut self, y: u32, cells: &[u32]) {
+        let row_start = y.saturating_mul(self.grid_width_cells);
+        let block_row = (y / self.block_cells) * self.blocks_w;
+        for &i in cells {
+            let Some(&bx) = i
+                .checked_sub(row_start)
+                .and_then(|x| self.block_column_of_x.get(x as usize))
+            else {
+                continue;
+            };
+            let b = block_row + bx;
+            if let Some(c) = self.counts.get_mut(b as usize) {
+                if *c == 0 {
+                    self.touched.push(b);
+                }
+                *c += 1;
+            }
         }
     }
 
@@ -108,5 +136,16 @@ mod tests {
         assert_eq!(h.frames()[0].blocks, vec![(0, 8), (1, 8)]);
         assert_eq!(h.frames()[1].blocks, vec![(h.blocks_w(), 1)]);
         assert_eq!(h.frames()[1].frame_id, 8);
+        // Row-wise counting gives the same counts as cell by cell.
+        let w = g.width_cells;
+        let row: Vec<u32> = (0..16).map(|x| 9 * w + x).collect();
+        h.add_row(9, &row);
+        h.finish_frame(9);
+        for x in 0..16 {
+            h.add(x, 9);
+        }
+        h.finish_frame(10);
+        assert_eq!(h.frames()[2].blocks, h.frames()[3].blocks);
+        assert_eq!(h.frames()[2].blocks.len(), 2);
     }
 }

@@ -14,7 +14,7 @@ use serde::{Deserialize, Serialize};
 use super::distance::{chamfer_distance, CHAMFER_UNITS_PER_CELL};
 use super::grid::downsample_all;
 use super::skeleton::{neighbour_counts, thin};
-use super::{CellIndex, Grid, GridGeometry};
+use super::{CellIndex, Grid, GridGeometry, MapError};
 
 /// Settings of the graph map.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -36,6 +36,33 @@ impl Default for GraphConfig {
             path_node_spacing_m: 1.0,
             downsample: 2,
         }
+    }
+}
+
+impl GraphConfig {
+    /// Checks every value; the error names the field.
+    pub fn validate(&self) -> Result<(), MapError> {
+        let bad =
+            |field: &'static str, reason: String| Err(MapError::InvalidConfig { field, reason });
+        if !(self.min_spur_length_m >= 0.0 && self.min_spur_length_m.is_finite()) {
+            return bad(
+                "min_spur_length_m",
+                format!("must be >= 0, got {}", self.min_spur_length_m),
+            );
+        }
+        if !(self.path_node_spacing_m > 0.0 && self.path_node_spacing_m.is_finite()) {
+            return bad(
+                "path_node_spacing_m",
+                format!("must be positive, got {}", self.path_node_spacing_m),
+            );
+        }
+        if self.downsample == 0 || self.downsample > 16 {
+            return bad(
+                "downsample",
+                format!("must be in 1..=16, got {}", self.downsample),
+            );
+        }
+        Ok(())
     }
 }
 

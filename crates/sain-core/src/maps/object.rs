@@ -3,8 +3,10 @@
 //! Each detection (a boolean mask over the depth image with a category) is back-projected
 //! into the odometry frame, voxel-downsampled, and associated with an existing candidate of
 //! the same category when enough of its points lie within `association_distance_m` of that
-//! candidate's points (nearest neighbours in an R*-tree); otherwise it starts a new
-//! candidate. Every candidate has its own stable id, a candidate label (unverified, pending,
+//! candidate's points; otherwise it starts a new candidate. The radius queries run on a
+//! dense voxel grid over the detection's bounding box grown by the radius, loaded once per
+//! detection with the nearby candidates' points (an R*-tree over those points answers the
+//! same queries when the box is too large for a dense grid). Every candidate has its own stable id, a candidate label (unverified, pending,
 //! confirmed, rejected) and its observation history.
 
 use std::collections::HashSet;
@@ -56,6 +58,62 @@ impl Default for ObjectMapConfig {
     }
 }
 
+impl ObjectMapConfig {
+    /// Checks every value; the error names the field.
+    pub fn validate(&self) -> Result<(), MapError> {
+        let bad =
+            |field: &'static str, reason: String| Err(MapError::InvalidConfig { field, reason });
+        if !(self.voxel_size_m > 1e-4 && self.voxel_size_m.is_finite()) {
+            return bad(
+                "voxel_size_m",
+                format!("must be above 0.0001, got {}", self.voxel_size_m),
+            );
+        }
+        if !(self.association_distance_m > 0.0
+            && self.association_distance_m <= 100.0 * self.voxel_size_m)
+        {
+            return bad(
+                "association_distance_m",
+                format!(
+                    "must be positive and at most 100 voxels, got {}",
+                    self.association_distance_m
+                ),
+            );
+        }
+        if !(0.0..=1.0).contains(&self.min_association_fraction) {
+            return bad(
+                "min_association_fraction",
+                format!("must be in [0, 1], got {}", self.min_association_fraction),
+            );
+        }
+        if self.pixel_stride == 0 || self.pixel_stride > 64 {
+            return bad(
+                "pixel_stride",
+                format!("must be in 1..=64, got {}", self.pixel_stride),
+            );
+        }
+        if !(self.min_depth_m >= 0.0
+            && self.max_depth_m > self.min_depth_m
+            && self.max_depth_m.is_finite())
+        {
+            return bad(
+                "max_depth_m",
+                format!(
+                    "need 0 <= min_depth_m < max_depth_m, got {}..{}",
+                    self.min_depth_m, self.max_depth_m
+                ),
+            );
+        }
+        if self.depth_outlier_m.is_nan() || self.depth_outlier_m <= 0.0 {
+            return bad(
+                "depth_outlier_m",
+                format!("must be positive, got {}", self.depth_outlier_m),
+            );
+        }
+        Ok(())
+    }
+}
+
 /// Stable id of an object candidate (its index in [`ObjectMap::candidates`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct ObjectId(pub u32);
@@ -90,7 +148,11 @@ pub struct ObjectCandidate {
     pub centroid_in_odom_m: DVec3,
     /// Observation history.
     pub history: ObservationHistory,
-    voxels: HashSet<[i64; 3]>,
+    /// The voxel of each point (same order as `points_in_odom_m`).
+    voxel_keys: Vec<[i64; 3]>,
+    /// Smallest and largest voxel key over all points, per axis.
+    key_min: [i64; 3],
+    key_max: [i64; 3],
 }
 
 /// One detection: a mask over a depth frame, with the detector's category.
@@ -112,44 +174,83 @@ pub struct Detection<'a> {
 
 type TreePoint = GeomWithData<[f64; 3], u32>;
 
+/// Largest dense association grid, voxels (16 MB of heads); a larger box uses an R*-tree.
+const MAX_DENSE_VOXELS: usize = 4 << 20;
+
+/// No entry / no voxel.
+const NONE: u32 = u32::MAX;
+
+/// Reusable buffers of the association.
+#[derive(Debug, Clone, Default)]
+struct Scratch {
+    /// Per dense voxel: its first entry in `entries`, or [`NONE`].
+    heads: Vec<u32>,
+    /// `(next entry of the same voxel, candidate id, point)`.
+    entries: Vec<(u32, u32, DVec3)>,
+    /// Per dense voxel: the epoch a detection point was last kept there.
+    kept: Vec<u32>,
+    epoch: u32,
+    /// The detection's voxel keys and centres (one per sample kept; duplicates included).
+    samples: Vec<([i64; 3], DVec3)>,
+    /// Integer offsets within the association radius.
+    offsets: Vec<[i64; 3]>,
+    offsets_for: Option<(u64, u64)>,
+}
+
+/// A dense box of voxels: keys `lo..=hi` per axis.
+#[derive(Debug, Clone, Copy)]
+struct VoxelBox {
+    lo: [i64; 3],
+    dims: [usize; 3],
+}
+
+impl VoxelBox {
+    fn new(lo: [i64; 3], hi: [i64; 3]) -> Option<Self> {
+        let mut dims = [0usize; 3];
+        for a in 0..3 {
+            let span = hi[a].checked_sub(lo[a])?.checked_add(1)?;
+            dims[a] = usize::try_from(span).ok()?;
+        }
+        let n = dims[0].checked_mul(dims[1])?.checked_mul(dims[2])?;
+        (n <= MAX_DENSE_VOXELS).then_some(Self { lo, dims })
+    }
+
+    fn len(&self) -> usize {
+        self.dims[0] * self.dims[1] * self.dims[2]
+    }
+
+    fn index(&self, key: [i64; 3]) -> Option<usize> {
+        let mut i = 0usize;
+        for a in (0..3).rev() {
+            let d = usize::try_from(key[a].checked_sub(self.lo[a])?).ok()?;
+            if d >= self.dims[a] {
+                return None;
+            }
+            i = i * self.dims[a] + d;
+        }
+        Some(i)
+    }
+}
+
 /// The object map.
 #[derive(Debug, Clone)]
 pub struct ObjectMap {
     config: ObjectMapConfig,
     candidates: Vec<ObjectCandidate>,
-    tree: RTree<TreePoint>,
+    scratch: Scratch,
+    /// Use the R*-tree association even for small boxes (tests compare both).
+    force_tree: bool,
 }
 
 impl ObjectMap {
     /// An empty object map.
     pub fn new(config: ObjectMapConfig) -> Result<Self, MapError> {
-        let bad =
-            |field: &'static str, reason: String| Err(MapError::InvalidConfig { field, reason });
-        if !(config.voxel_size_m > 1e-4 && config.voxel_size_m.is_finite()) {
-            return bad(
-                "voxel_size_m",
-                format!("must be positive, got {}", config.voxel_size_m),
-            );
-        }
-        if config.association_distance_m.is_nan() || config.association_distance_m <= 0.0 {
-            return bad(
-                "association_distance_m",
-                format!("must be positive, got {}", config.association_distance_m),
-            );
-        }
-        if !(0.0..=1.0).contains(&config.min_association_fraction) {
-            return bad(
-                "min_association_fraction",
-                format!("must be in [0, 1], got {}", config.min_association_fraction),
-            );
-        }
-        if config.pixel_stride == 0 {
-            return bad("pixel_stride", "must be positive".to_string());
-        }
+        config.validate()?;
         Ok(Self {
             config,
             candidates: Vec::new(),
-            tree: RTree::new(),
+            scratch: Scratch::default(),
+            force_tree: false,
         })
     }
 
@@ -173,19 +274,24 @@ impl ObjectMap {
         Ok(())
     }
 
-    /// The candidate with a point nearest to `point_in_odom_m`, within `max_distance_m`.
+    /// The candidate with a point nearest to `point_in_odom_m`, within `max_distance_m`
+    /// (ties: the lowest id).
     pub fn nearest_candidate(
         &self,
         point_in_odom_m: DVec3,
         max_distance_m: f64,
     ) -> Option<ObjectId> {
-        let p = self.tree.nearest_neighbor([
-            point_in_odom_m.x,
-            point_in_odom_m.y,
-            point_in_odom_m.z,
-        ])?;
-        let d = DVec3::from_array(*p.geom()).distance(point_in_odom_m);
-        (d <= max_distance_m).then_some(ObjectId(p.data))
+        let mut best: Option<(f64, u32)> = None;
+        for c in &self.candidates {
+            for p in &c.points_in_odom_m {
+                let d2 = p.distance_squared(point_in_odom_m);
+                if best.is_none_or(|(bd, _)| d2 < bd) {
+                    best = Some((d2, c.id.0));
+                }
+            }
+        }
+        let (d2, id) = best?;
+        (d2.sqrt() <= max_distance_m).then_some(ObjectId(id))
     }
 
     /// Adds one detection. Returns the candidate it was assigned to, or `None` when the mask
@@ -234,9 +340,10 @@ impl ObjectMap {
         let t = det.odom_from_camera;
         let cam = t.translation;
         let vox = self.config.voxel_size_m;
-        let mut keys: HashSet<[i64; 3]> = HashSet::new();
-        let mut points: Vec<([i64; 3], DVec3)> = Vec::new();
         let mut closest = f64::INFINITY;
+        let mut sample_points = std::mem::take(&mut self.scratch.samples);
+        sample_points.clear();
+        let (mut lo, mut hi) = ([i64::MAX; 3], [i64::MIN; 3]);
         for &(u, v, z) in &samples {
             if z > median + self.config.depth_outlier_m {
                 continue;
@@ -252,40 +359,41 @@ impl ObjectMap {
                 (p.y / vox).floor() as i64,
                 (p.z / vox).floor() as i64,
             ];
-            if keys.insert(key) {
-                let centre = DVec3::new(
-                    key[0] as f64 + 0.5,
-                    key[1] as f64 + 0.5,
-                    key[2] as f64 + 0.5,
-                ) * vox;
-                points.push((key, centre));
+            for ((l, h), k) in lo.iter_mut().zip(hi.iter_mut()).zip(key) {
+                *l = (*l).min(k);
+                *h = (*h).max(k);
             }
+            let centre = DVec3::new(
+                key[0] as f64 + 0.5,
+                key[1] as f64 + 0.5,
+                key[2] as f64 + 0.5,
+            ) * vox;
+            sample_points.push((key, centre));
         }
-        if points.is_empty() {
+        if sample_points.is_empty() {
+            self.scratch.samples = sample_points;
             return Ok(None);
         }
-        // Association by nearest neighbours.
-        let d2 = self.config.association_distance_m.powi(2);
-        let mut votes: Vec<(u32, usize)> = Vec::new();
-        let mut hit: Vec<u32> = Vec::new();
-        for (_, p) in &points {
-            hit.clear();
-            for q in self.tree.locate_within_distance([p.x, p.y, p.z], d2) {
-                let same = self
-                    .candidates
-                    .get(q.data as usize)
-                    .is_some_and(|c| c.category == det.category);
-                if same && !hit.contains(&q.data) {
-                    hit.push(q.data);
-                }
-            }
-            for &id in &hit {
-                match votes.iter_mut().find(|v| v.0 == id) {
-                    Some(v) => v.1 += 1,
-                    None => votes.push((id, 1)),
-                }
-            }
-        }
+        let reach = self.association_reach_voxels();
+        let grown = (
+            lo.map(|k| k.saturating_sub(reach)),
+            hi.map(|k| k.saturating_add(reach)),
+        );
+        let dense = if self.force_tree {
+            None
+        } else {
+            VoxelBox::new(grown.0, grown.1)
+        };
+        let association = match dense {
+            Some(b) => self.associate_dense(&sample_points, b, det.category),
+            None => self.associate_tree(&sample_points, grown, det.category),
+        };
+        self.scratch.samples = sample_points;
+        let Association {
+            points,
+            votes,
+            existing,
+        } = association;
         let needed =
             ((self.config.min_association_fraction * points.len() as f64).ceil() as usize).max(1);
         let best = votes
@@ -310,7 +418,9 @@ impl ObjectMap {
                         closest_frame_id: det.frame_id,
                         frames_seen: Vec::new(),
                     },
-                    voxels: HashSet::new(),
+                    voxel_keys: Vec::new(),
+                    key_min: [i64::MAX; 3],
+                    key_max: [i64::MIN; 3],
                 });
                 id
             }
@@ -318,10 +428,16 @@ impl ObjectMap {
         let Some(c) = self.candidates.get_mut(id as usize) else {
             return Ok(None);
         };
-        for (key, p) in points {
-            if c.voxels.insert(key) {
+        for (n, (key, p)) in points.into_iter().enumerate() {
+            // `existing[n]`: the candidates that already hold this voxel.
+            let already = existing.get(n).is_some_and(|owners| owners.contains(&id));
+            if !already {
                 c.points_in_odom_m.push(p);
-                self.tree.insert(GeomWithData::new([p.x, p.y, p.z], id));
+                c.voxel_keys.push(key);
+                for ((lo, hi), k) in c.key_min.iter_mut().zip(c.key_max.iter_mut()).zip(key) {
+                    *lo = (*lo).min(k);
+                    *hi = (*hi).max(k);
+                }
             }
         }
         let sum = c.points_in_odom_m.iter().fold(DVec3::ZERO, |s, p| s + *p);
@@ -339,6 +455,184 @@ impl ObjectMap {
             hist.frames_seen.push(det.frame_id);
         }
         Ok(Some(ObjectId(id)))
+    }
+
+    /// The association radius in whole voxels, rounded up (every voxel centre within the
+    /// radius of a voxel centre lies within this many voxels along each axis).
+    fn association_reach_voxels(&self) -> i64 {
+        let r = (self.config.association_distance_m / self.config.voxel_size_m).ceil();
+        if r.is_finite() && r < 1e6 {
+            r as i64 + 1
+        } else {
+            1_000_000
+        }
+    }
+
+    /// Candidates of `category` whose points' bounding box meets the key box `lo..=hi`.
+    fn nearby_candidates<'s>(
+        &'s self,
+        category: &'s str,
+        lo: [i64; 3],
+        hi: [i64; 3],
+    ) -> impl Iterator<Item = &'s ObjectCandidate> + 's {
+        self.candidates.iter().filter(move |c| {
+            c.category == category && (0..3).all(|a| c.key_min[a] <= hi[a] && c.key_max[a] >= lo[a])
+        })
+    }
+
+    /// Association on a dense voxel grid over `b`: loads the nearby candidates' points, keeps
+    /// one point per detection voxel (first seen first) and counts, per candidate, the kept
+    /// points with one of its points within the association distance.
+    fn associate_dense(
+        &mut self,
+        samples: &[([i64; 3], DVec3)],
+        b: VoxelBox,
+        category: &str,
+    ) -> Association {
+        let d2 = self.config.association_distance_m.powi(2);
+        let vox = self.config.voxel_size_m;
+        let mut s = std::mem::take(&mut self.scratch);
+        // Integer offsets whose centres may lie within the radius (a small margin over the
+        // exact bound; the float distance below decides).
+        let key = (d2.to_bits(), vox.to_bits());
+        if s.offsets_for != Some(key) {
+            let reach = self.association_reach_voxels();
+            let limit = d2 / (vox * vox) * (1.0 + 1e-9) + 1e-6;
+            s.offsets.clear();
+            for dz in -reach..=reach {
+                for dy in -reach..=reach {
+                    for dx in -reach..=reach {
+                        if ((dx * dx + dy * dy + dz * dz) as f64) <= limit {
+                            s.offsets.push([dx, dy, dz]);
+                        }
+                    }
+                }
+            }
+            s.offsets_for = Some(key);
+        }
+        let n = b.len();
+        s.heads.clear();
+        s.heads.resize(n, NONE);
+        s.entries.clear();
+        if s.kept.len() < n {
+            s.kept.resize(n, 0);
+        }
+        s.epoch = s.epoch.wrapping_add(1);
+        if s.epoch == 0 {
+            s.kept.iter_mut().for_each(|k| *k = 0);
+            s.epoch = 1;
+        }
+        let hi = [
+            b.lo[0] + b.dims[0] as i64 - 1,
+            b.lo[1] + b.dims[1] as i64 - 1,
+            b.lo[2] + b.dims[2] as i64 - 1,
+        ];
+        for c in self.nearby_candidates(category, b.lo, hi) {
+            for (k, p) in c.voxel_keys.iter().zip(&c.points_in_odom_m) {
+                if let Some(i) = b.index(*k) {
+                    if let Some(h) = s.heads.get_mut(i) {
+                        s.entries.push((*h, c.id.0, *p));
+                        *h = (s.entries.len() - 1) as u32;
+                    }
+                }
+            }
+        }
+        let mut out = Association::default();
+        let mut hit: Vec<u32> = Vec::new();
+        for &(k, p) in samples {
+            let Some(i) = b.index(k) else {
+                continue;
+            };
+            match s.kept.get_mut(i) {
+                Some(e) if *e != s.epoch => *e = s.epoch,
+                _ => continue,
+            }
+            hit.clear();
+            let mut owners: Vec<u32> = Vec::new();
+            for o in &s.offsets {
+                let q = [k[0] + o[0], k[1] + o[1], k[2] + o[2]];
+                let Some(j) = b.index(q) else {
+                    continue;
+                };
+                let mut e = s.heads.get(j).copied().unwrap_or(NONE);
+                while let Some(&(next, id, point)) = s.entries.get(e as usize) {
+                    if *o == [0, 0, 0] {
+                        owners.push(id);
+                    }
+                    if point.distance_squared(p) <= d2 && !hit.contains(&id) {
+                        hit.push(id);
+                    }
+                    e = next;
+                }
+            }
+            out.count(&hit);
+            out.points.push((k, p));
+            out.existing.push(owners);
+        }
+        self.scratch = s;
+        out
+    }
+
+    /// The same association with an R*-tree over the nearby candidates' points, one radius
+    /// query per kept point (for boxes too large for a dense grid).
+    fn associate_tree(
+        &self,
+        samples: &[([i64; 3], DVec3)],
+        grown: ([i64; 3], [i64; 3]),
+        category: &str,
+    ) -> Association {
+        let d2 = self.config.association_distance_m.powi(2);
+        let mut points: Vec<TreePoint> = Vec::new();
+        let mut owners_of: std::collections::HashMap<[i64; 3], Vec<u32>> = Default::default();
+        for c in self.nearby_candidates(category, grown.0, grown.1) {
+            for (k, p) in c.voxel_keys.iter().zip(&c.points_in_odom_m) {
+                points.push(GeomWithData::new([p.x, p.y, p.z], c.id.0));
+                owners_of.entry(*k).or_default().push(c.id.0);
+            }
+        }
+        let tree = RTree::bulk_load(points);
+        let mut keys: HashSet<[i64; 3]> = HashSet::new();
+        let mut out = Association::default();
+        let mut hit: Vec<u32> = Vec::new();
+        for &(k, p) in samples {
+            if !keys.insert(k) {
+                continue;
+            }
+            hit.clear();
+            for q in tree.locate_within_distance([p.x, p.y, p.z], d2) {
+                if !hit.contains(&q.data) {
+                    hit.push(q.data);
+                }
+            }
+            out.count(&hit);
+            out.points.push((k, p));
+            out.existing
+                .push(owners_of.get(&k).cloned().unwrap_or_default());
+        }
+        out
+    }
+}
+
+/// What the association of one detection found.
+#[derive(Debug, Clone, Default)]
+struct Association {
+    /// One point per voxel of the detection, first seen first: key and centre.
+    points: Vec<([i64; 3], DVec3)>,
+    /// `(candidate id, points with one of its points within the distance)`, in the order the
+    /// candidates were first hit.
+    votes: Vec<(u32, usize)>,
+    /// Per point: the candidates that already hold its voxel.
+    existing: Vec<Vec<u32>>,
+}
+
+impl Association {
+    fn count(&mut self, hit: &[u32]) {
+        for &id in hit {
+            match self.votes.iter_mut().find(|v| v.0 == id) {
+                Some(v) => v.1 += 1,
+                None => self.votes.push((id, 1)),
+            }
+        }
     }
 }
 
@@ -432,6 +726,60 @@ mod tests {
             map.nearest_candidate(DVec3::new(-4.0, -4.0, 0.4), 0.2),
             None
         );
+    }
+
+    #[test]
+    fn dense_association_equals_the_radius_query_per_point() {
+        // Noisy masks: each box's pixels plus a bleed of every pixel within 3 columns of
+        // them (onto the walls and floor behind) and a sprinkle of false pixels, seen from
+        // poses around the room; both boxes are called "box" so that they compete.
+        let k = CameraIntrinsics::from_hfov(160, 120, 79f64.to_radians());
+        let poses = [
+            Pose2::new(DVec2::ZERO, 0.0),
+            Pose2::new(DVec2::new(1.0, 1.5), -0.9),
+            Pose2::new(DVec2::new(0.5, 0.0), 0.8),
+            Pose2::new(DVec2::new(0.0, 1.0), 1.4),
+            Pose2::new(DVec2::new(1.0, -0.5), 0.2),
+            Pose2::new(DVec2::new(-1.0, 1.0), 1.2),
+        ];
+        let mut dense = ObjectMap::new(ObjectMapConfig::default()).unwrap();
+        let mut tree = ObjectMap::new(ObjectMapConfig::default()).unwrap();
+        tree.force_tree = true;
+        let mut frame_id = 0;
+        for (n, pose) in poses.iter().enumerate() {
+            let t = pose.world_from_camera(1.25);
+            let (depth, hits) = scene().render(&k, &t, 10.0);
+            for box_index in [4, 5] {
+                let w = k.width_px as usize;
+                let core: Vec<bool> = hits.iter().map(|h| *h == Hit::Box(box_index)).collect();
+                let mask: Vec<bool> = (0..core.len())
+                    .map(|i| {
+                        let (u, v) = (i % w, i / w);
+                        let lo = u.saturating_sub(3);
+                        let bleed = (lo..=(u + 3).min(w - 1)).any(|x| core[v * w + x]);
+                        bleed || (i * 7919 + n * 104_729) % 997 == 0
+                    })
+                    .collect();
+                let det = Detection {
+                    mask: &mask,
+                    depth_m: &depth,
+                    intrinsics: &k,
+                    odom_from_camera: &t,
+                    category: "box",
+                    frame_id,
+                };
+                let a = dense.integrate(&det).unwrap();
+                let b = tree.integrate(&det).unwrap();
+                assert_eq!(a, b, "frame {frame_id}");
+                frame_id += 1;
+            }
+        }
+        assert_eq!(dense.candidates(), tree.candidates());
+        assert!(dense.candidates().len() >= 2);
+        assert!(dense
+            .candidates()
+            .iter()
+            .any(|c| c.history.frames_seen.len() >= 3));
     }
 
     #[test]

@@ -25,7 +25,8 @@ pub mod cell_flags {
     pub const INFLATED: u8 = 2;
     /// Seen by some frame (free floor or obstacle).
     pub const EXPLORED: u8 = 4;
-    /// Explored, not inflated, and 4-adjacent to an unexplored, not inflated cell.
+    /// Explored, not inflated, and 4-adjacent to an unexplored, not inflated cell, in a
+    /// segment that borders some unexplored pocket of at least the configured area.
     pub const FRONTIER: u8 = 8;
 }
 use cell_flags::{EXPLORED, FRONTIER, INFLATED, OBSTACLE};
@@ -196,10 +197,24 @@ pub struct ObstacleMap {
     inflation_offsets: Vec<(i32, i32)>,
     inflation_radius_cells: u32,
     footprint_offsets: Vec<(i32, i32)>,
+    /// Camera-frame `x / z` of each sampled column's pixel centres.
     ray_x: Vec<f64>,
-    ray_x_for: Option<CameraIntrinsics>,
-    obstacle_min_m: Vec<f32>,
-    reach_max_m: Vec<f32>,
+    /// The intrinsics and stride `ray_x` and `ray_confidences` were computed for.
+    rays_for: Option<(CameraIntrinsics, u32)>,
+    /// VLFM confidence of each ray.
+    ray_confidences: Vec<f32>,
+    /// Per sampled column, this frame: the odometry-frame `x`, `y`, `z` of `x_axis * ray_x`.
+    col_x: Vec<f32>,
+    col_y: Vec<f32>,
+    col_z: Vec<f32>,
+    /// The sampled depths of one row (for strides above 1).
+    row_samples: Vec<f32>,
+    /// Obstacle cell of each sampled pixel of one row (`u32::MAX`: none).
+    row_cells: Vec<u32>,
+    /// Per ray: the smallest squared horizontal distance of an obstacle point, m^2.
+    obstacle_min_sq_m2: Vec<f32>,
+    /// Per ray: the largest squared horizontal distance of any valid point, m^2.
+    reach_max_sq_m2: Vec<f32>,
     view: FrameView,
     has_view: bool,
     frontiers: Vec<Frontier>,
@@ -238,9 +253,15 @@ impl ObstacleMap {
             inflation_radius_cells: inflation_cells.ceil() as u32,
             footprint_offsets: disc_offsets(inflation_cells.max(1.0)),
             ray_x: Vec::new(),
-            ray_x_for: None,
-            obstacle_min_m: Vec::new(),
-            reach_max_m: Vec::new(),
+            rays_for: None,
+            ray_confidences: Vec::new(),
+            col_x: Vec::new(),
+            col_y: Vec::new(),
+            col_z: Vec::new(),
+            row_samples: Vec::new(),
+            row_cells: Vec::new(),
+            obstacle_min_sq_m2: Vec::new(),
+            reach_max_sq_m2: Vec::new(),
             view: FrameView::empty(geometry),
             has_view: false,
             frontiers: Vec::new(),
@@ -403,6 +424,31 @@ impl ObstacleMap {
         true
     }
 
+    /// Computes the per-column terms that depend only on the intrinsics and the stride.
+    fn prepare_rays(&mut self, k: &CameraIntrinsics) {
+        let stride = self.config.pixel_stride.max(1) as usize;
+        let w_px = k.width_px as usize;
+        self.ray_x = (0..w_px)
+            .step_by(stride)
+            .map(|u| (u as f64 + 0.5 - k.cx_px) / k.fx_px)
+            .collect();
+        let half_fov = k.hfov_rad() / 2.0;
+        self.ray_confidences = (0..w_px)
+            .step_by(stride)
+            .map(|u| {
+                let centre_px =
+                    (u as f64 + (stride as f64).min((w_px - u) as f64) / 2.0).min(w_px as f64);
+                let angle = ((centre_px - k.cx_px) / k.fx_px).atan();
+                vlfm_confidence(angle, half_fov) as f32
+            })
+            .collect();
+        let n = self.ray_x.len();
+        self.col_x = vec![0.0; n];
+        self.col_y = vec![0.0; n];
+        self.col_z = vec![0.0; n];
+        self.rays_for = Some((*k, self.config.pixel_stride));
+    }
+
     /// Integrates one depth frame: obstacles, explored cells, frontiers and coverage.
     ///
     /// Fails, changing nothing, when the camera is off the map or the image does not match
@@ -427,73 +473,113 @@ impl ObstacleMap {
         if !t.matrix3.is_finite() || !cam.z.is_finite() {
             return Err(self.geometry.off_map_error(cam_xy));
         }
-        if self.ray_x_for != Some(*k) {
-            self.ray_x = (0..k.width_px)
-                .map(|u| (u as f64 + 0.5 - k.cx_px) / k.fx_px)
-                .collect();
-            self.ray_x_for = Some(*k);
-        }
         let stride = self.config.pixel_stride as usize;
         let (w_px, h_px) = (k.width_px as usize, k.height_px as usize);
         let rays = w_px.div_ceil(stride);
-        self.obstacle_min_m.clear();
-        self.obstacle_min_m.resize(rays, f32::INFINITY);
-        self.reach_max_m.clear();
-        self.reach_max_m.resize(rays, 0.0);
+        if self.rays_for != Some((*k, self.config.pixel_stride)) {
+            self.prepare_rays(k);
+        }
+        self.obstacle_min_sq_m2.clear();
+        self.obstacle_min_sq_m2.resize(rays, f32::INFINITY);
+        self.reach_max_sq_m2.clear();
+        self.reach_max_sq_m2.resize(rays, 0.0);
 
-        // 1. Back-project sampled pixels: obstacles and per-ray reach.
+        // 1. Back-project sampled pixels: obstacles and per-ray reach. Per frame, each sampled
+        // column's ray direction splits into a column term (`x_axis * ray_x`) and each row's
+        // into a row term (`y_axis * ray_y + z_axis`); a pixel then costs a few f32 multiply-adds,
+        // with no division, square root or branch, and the obstacle cells of a row are marked
+        // in a second, scalar pass.
         let m = t.matrix3;
         let (ax, ay, az) = (m.x_axis, m.y_axis, m.z_axis);
+        for ((ray_x, (cx, cy)), cz) in self
+            .ray_x
+            .iter()
+            .zip(self.col_x.iter_mut().zip(self.col_y.iter_mut()))
+            .zip(self.col_z.iter_mut())
+        {
+            *cx = (ax.x * ray_x) as f32;
+            *cy = (ax.y * ray_x) as f32;
+            *cz = (ax.z * ray_x) as f32;
+        }
+        let max_depth = self.config.max_depth_m as f32;
         let no_return_m = (self.config.max_depth_m - 1e-3) as f32;
         let min_depth = self.config.min_depth_m as f32;
+        let cam_z = cam.z as f32;
         let (h_lo, h_hi) = (
-            self.config.obstacle_min_height_m,
-            self.config.obstacle_max_height_m,
+            self.config.obstacle_min_height_m as f32,
+            self.config.obstacle_max_height_m as f32,
         );
-        let res = self.geometry.resolution_m;
-        let inv_res = 1.0 / res;
+        let inv_res = 1.0 / self.geometry.resolution_m;
         let origin = self.geometry.origin_in_odom_m;
+        // The camera in grid coordinates (cells, fractional), f64 then f32.
+        let cam_gx = ((cam.x - origin.x) * inv_res) as f32;
+        let cam_gy = ((cam.y - origin.y) * inv_res) as f32;
+        let inv_res = inv_res as f32;
+        let (gw, gh) = (self.geometry.width_cells, self.geometry.height_cells);
+        let (gw_f, gh_f) = (gw as f32, gh as f32);
         let data = depth.as_raw_m();
         let mut obstacle_rect: Option<CellRect> = None;
         for v in (0..h_px).step_by(stride) {
             let ry = (v as f64 + 0.5 - k.cy_px) / k.fy_px;
             let base = ay * ry + az;
+            let (bx, by, bz) = (base.x as f32, base.y as f32, base.z as f32);
             let Some(row) = data.get(v * w_px..(v + 1) * w_px) else {
                 continue;
             };
-            for u in (0..w_px).step_by(stride) {
-                let (Some(&z), Some(&rx)) = (row.get(u), self.ray_x.get(u)) else {
-                    continue;
+            let samples: &[f32] = if stride == 1 {
+                row
+            } else {
+                self.row_samples.clear();
+                self.row_samples.extend(row.iter().step_by(stride).copied());
+                &self.row_samples
+            };
+            self.row_cells.clear();
+            self.row_cells.resize(samples.len(), u32::MAX);
+            let columns = self.col_x.iter().zip(self.col_y.iter()).zip(&self.col_z);
+            let per_ray = self
+                .reach_max_sq_m2
+                .iter_mut()
+                .zip(self.obstacle_min_sq_m2.iter_mut())
+                .zip(self.row_cells.iter_mut());
+            for ((&z, ((&cx, &cy), &cz)), ((reach, obstacle), cell)) in
+                samples.iter().zip(columns).zip(per_ray)
+            {
+                // NaN fails every comparison: neither valid nor an obstacle.
+                let valid = z > min_depth;
+                let z_used = if valid { z.min(max_depth) } else { 0.0 };
+                let dx = (bx + cx) * z_used;
+                let dy = (by + cy) * z_used;
+                let pz = cam_z + (bz + cz) * z_used;
+                let horiz_sq = dx * dx + dy * dy;
+                *reach = if horiz_sq > *reach { horiz_sq } else { *reach };
+                let is_obstacle = valid && z < no_return_m && pz >= h_lo && pz <= h_hi;
+                if is_obstacle && horiz_sq < *obstacle {
+                    *obstacle = horiz_sq;
+                }
+                let gx = cam_gx + dx * inv_res;
+                let gy = cam_gy + dy * inv_res;
+                let on_map = gx >= 0.0 && gy >= 0.0 && gx < gw_f && gy < gh_f;
+                // Truncation is the floor here: both are non-negative.
+                *cell = if is_obstacle && on_map {
+                    (gy as u32) * gw + gx as u32
+                } else {
+                    u32::MAX
                 };
-                if z.is_nan() || z <= min_depth {
+            }
+            let mut last = u32::MAX;
+            let cells = std::mem::take(&mut self.row_cells);
+            for &i in &cells {
+                if i == u32::MAX || i == last {
                     continue;
                 }
-                let z_used = z.min(no_return_m + 1e-3);
-                let dir = base + ax * rx;
-                let p = cam + dir * z_used as f64;
-                let dx = p.x - cam.x;
-                let dy = p.y - cam.y;
-                let horiz = (dx * dx + dy * dy).sqrt() as f32;
-                let ray = u / stride;
-                if let Some(r) = self.reach_max_m.get_mut(ray) {
-                    if horiz > *r {
-                        *r = horiz;
-                    }
-                }
-                if z < no_return_m && p.z >= h_lo && p.z <= h_hi {
-                    if let Some(o) = self.obstacle_min_m.get_mut(ray) {
-                        if horiz < *o {
-                            *o = horiz;
-                        }
-                    }
-                    let cx = ((p.x - origin.x) * inv_res).floor();
-                    let cy = ((p.y - origin.y) * inv_res).floor();
-                    if cx >= 0.0 && cy >= 0.0 && self.mark_obstacle(cx as i64, cy as i64) {
-                        let r = CellRect::of_cell(CellIndex::new(cx as u32, cy as u32));
-                        obstacle_rect = Some(obstacle_rect.map_or(r, |a| a.union(&r)));
-                    }
+                last = i;
+                let (cx, cy) = (i % gw, i / gw);
+                if self.mark_obstacle(cx as i64, cy as i64) {
+                    let r = CellRect::of_cell(CellIndex::new(cx, cy));
+                    obstacle_rect = Some(obstacle_rect.map_or(r, |a| a.union(&r)));
                 }
             }
+            self.row_cells = cells;
         }
 
         // 2. The view cone.
@@ -501,7 +587,6 @@ impl ObstacleMap {
         let right3 = ax;
         let forward = DVec2::new(fwd3.x, fwd3.y).normalize_or_zero();
         let right = DVec2::new(right3.x, right3.y).normalize_or_zero();
-        let half_fov = k.hfov_rad() / 2.0;
         let max_reveal = self.config.max_reveal_range_m as f32;
         let view = &mut self.view;
         view.frame_id = frame.frame_id;
@@ -517,42 +602,34 @@ impl ObstacleMap {
         view.ranges_m.clear();
         view.confidences.clear();
         let degenerate = forward == DVec2::ZERO || right == DVec2::ZERO;
-        for ray in 0..rays {
-            let reach = self.reach_max_m.get(ray).copied().unwrap_or(0.0);
-            let obstacle = self
-                .obstacle_min_m
-                .get(ray)
-                .copied()
-                .unwrap_or(f32::INFINITY);
+        for (reach_sq, obstacle_sq) in self
+            .reach_max_sq_m2
+            .iter()
+            .zip(self.obstacle_min_sq_m2.iter())
+        {
             let range = if degenerate {
                 0.0
             } else {
-                reach.min(obstacle).min(max_reveal)
+                reach_sq.min(*obstacle_sq).sqrt().min(max_reveal)
             };
             view.ranges_m.push(range);
-            let centre_px = ((ray * stride) as f64
-                + (stride as f64).min((w_px - ray * stride) as f64) / 2.0)
-                .min(w_px as f64);
-            let angle = ((centre_px - k.cx_px) / k.fx_px).atan();
-            view.confidences
-                .push(vlfm_confidence(angle, half_fov) as f32);
         }
-        view.update_rect();
+        view.confidences.extend_from_slice(&self.ray_confidences);
+        view.update_visibility();
         self.has_view = true;
 
         // 3. Reveal visible cells, counting coverage.
-        let width = self.geometry.width_cells as usize;
         let flags = &mut self.flags;
         let coverage = &mut self.coverage;
         let mut newly = 0u64;
-        self.view.for_each_visible_cell(|i, _| {
-            if let Some(f) = flags.get_mut(i) {
-                if *f & EXPLORED == 0 {
+        self.view.for_each_visible_row(|y, cells| {
+            for &i in cells {
+                if let Some(f) = flags.get_mut(i as usize) {
+                    newly += u64::from(*f & EXPLORED == 0);
                     *f |= EXPLORED;
-                    newly += 1;
                 }
             }
-            coverage.add((i % width) as u32, (i / width) as u32);
+            coverage.add_row(y, cells);
         });
         self.explored_cells += newly;
         self.coverage.finish_frame(frame.frame_id);
@@ -964,6 +1041,71 @@ mod tests {
         // Just below and at the threshold: 24 x 24 = 1.44 m^2 drops, 25 x 25 = 1.5625 m^2 stays.
         assert!(walled_square_with_hole(24, 1.5).frontiers().is_empty());
         assert_eq!(walled_square_with_hole(25, 1.5).frontiers().len(), 1);
+    }
+
+    /// Intersection over union of the cells with `flag` in two maps of one grid.
+    fn iou(a: &ObstacleMap, b: &ObstacleMap, flag: u8) -> f64 {
+        let (mut both, mut either) = (0u64, 0u64);
+        for (x, y) in a.flags().iter().zip(b.flags()) {
+            both += u64::from(x & flag != 0 && y & flag != 0);
+            either += u64::from(x & flag != 0 || y & flag != 0);
+        }
+        both as f64 / either.max(1) as f64
+    }
+
+    #[test]
+    fn coarser_strides_stay_close_to_every_pixel() {
+        // A furnished 8 m x 6 m room seen from a walk of 12 poses at 320x240.
+        let scene = BoxScene::room(-4.0, -3.0, 4.0, 3.0, 0.1, 2.5)
+            .with_box(
+                glam::DVec3::new(1.0, -1.0, 0.0),
+                glam::DVec3::new(1.8, -0.4, 0.75),
+            )
+            .with_box(
+                glam::DVec3::new(-2.5, 1.5, 0.0),
+                glam::DVec3::new(-1.9, 2.4, 0.45),
+            )
+            .with_box(
+                glam::DVec3::new(-0.3, -2.9, 0.0),
+                glam::DVec3::new(0.5, -2.5, 1.9),
+            );
+        let k = CameraIntrinsics::from_hfov(320, 240, 79f64.to_radians());
+        let map_at = |stride: u32| {
+            let mut map = ObstacleMap::new(ObstacleMapConfig {
+                size_m: 20.0,
+                pixel_stride: stride,
+                ..Default::default()
+            })
+            .unwrap();
+            for n in 0..12 {
+                let a = n as f64 * std::f64::consts::TAU / 12.0;
+                let pose = Pose2::new(DVec2::new(-1.0 + 0.2 * n as f64, 0.5 * a.sin()), a);
+                let t = pose.world_from_camera(1.25);
+                let (depth, _) = scene.render(&k, &t, 10.0);
+                map.integrate(&DepthFrame {
+                    depth_m: &depth,
+                    intrinsics: &k,
+                    odom_from_camera: &t,
+                    frame_id: n,
+                })
+                .unwrap();
+            }
+            map
+        };
+        let full = map_at(1);
+        let mut last = (1.0, 1.0);
+        // Measured: stride 2 obstacle IoU 0.890, explored 0.998; stride 4: 0.699, 0.985.
+        for (stride, min_obstacle_iou, min_explored_iou) in [(2, 0.85, 0.99), (4, 0.65, 0.97)] {
+            let map = map_at(stride);
+            let (o, e) = (iou(&map, &full, OBSTACLE), iou(&map, &full, EXPLORED));
+            assert!(o >= min_obstacle_iou, "stride {stride}: obstacle IoU {o}");
+            assert!(e >= min_explored_iou, "stride {stride}: explored IoU {e}");
+            assert!(
+                o <= last.0 + 1e-9 && e <= last.1 + 1e-9,
+                "stride {stride}: {o} {e}"
+            );
+            last = (o, e);
+        }
     }
 
     #[test]

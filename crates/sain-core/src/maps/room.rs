@@ -50,6 +50,39 @@ impl Default for RoomMapConfig {
     }
 }
 
+impl RoomMapConfig {
+    /// Checks every value; the error names the field.
+    pub fn validate(&self) -> Result<(), MapError> {
+        let bad =
+            |field: &'static str, reason: String| Err(MapError::InvalidConfig { field, reason });
+        if !(0.0..=1.0).contains(&self.merge_saddle_ratio) {
+            return bad(
+                "merge_saddle_ratio",
+                format!("must be in [0, 1], got {}", self.merge_saddle_ratio),
+            );
+        }
+        if !(self.merge_depth_m >= 0.0 && self.merge_depth_m.is_finite()) {
+            return bad(
+                "merge_depth_m",
+                format!("must be >= 0, got {}", self.merge_depth_m),
+            );
+        }
+        if !(self.min_room_area_m2 >= 0.0 && self.min_room_area_m2.is_finite()) {
+            return bad(
+                "min_room_area_m2",
+                format!("must be >= 0, got {}", self.min_room_area_m2),
+            );
+        }
+        if self.downsample == 0 || self.downsample > 16 {
+            return bad(
+                "downsample",
+                format!("must be in 1..=16, got {}", self.downsample),
+            );
+        }
+        Ok(())
+    }
+}
+
 /// Stable id of a room across refreshes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct RoomId(pub u32);

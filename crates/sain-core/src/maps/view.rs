@@ -25,6 +25,13 @@ pub struct FrameView {
     pub(crate) ranges_m: Vec<f32>,
     pub(crate) confidences: Vec<f32>,
     pub(crate) rect: CellRect,
+    /// The visible cells (row-major indices of `geometry`), in row-major order.
+    pub(crate) visible_cells: Vec<u32>,
+    /// The ray of each visible cell.
+    pub(crate) visible_rays: Vec<u32>,
+    /// Per row holding visible cells: `(row, end)`, the row's cells being
+    /// `visible_cells[previous end..end]`.
+    pub(crate) visible_rows: Vec<(u32, u32)>,
 }
 
 impl FrameView {
@@ -49,6 +56,9 @@ impl FrameView {
                 x1: 0,
                 y1: 0,
             },
+            visible_cells: Vec::new(),
+            visible_rays: Vec::new(),
+            visible_rows: Vec::new(),
         }
     }
 
@@ -93,8 +103,20 @@ impl FrameView {
         self.rect
     }
 
+    /// Number of visible cells.
+    pub fn visible_cell_count(&self) -> usize {
+        self.visible_cells.len()
+    }
+
+    /// Recomputes the bounding rectangle and the visible cells from the camera, axes and
+    /// ranges.
+    pub(crate) fn update_visibility(&mut self) {
+        self.update_rect();
+        self.collect_visible_cells();
+    }
+
     /// Recomputes the bounding rectangle from the camera, axes and ranges.
-    pub(crate) fn update_rect(&mut self) {
+    fn update_rect(&mut self) {
         let g = &self.geometry;
         let mut lo = self.camera_in_odom_m;
         let mut hi = self.camera_in_odom_m;
@@ -129,6 +151,31 @@ impl FrameView {
 
     /// Calls `visit(linear_index, ray)` for every visible cell, in row-major order.
     pub fn for_each_visible_cell(&self, mut visit: impl FnMut(usize, usize)) {
+        for (&i, &ray) in self.visible_cells.iter().zip(&self.visible_rays) {
+            visit(i as usize, ray as usize);
+        }
+    }
+
+    /// Calls `visit(row, cells)` for every row holding visible cells, with the row-major
+    /// indices of its visible cells, rows in increasing order.
+    pub fn for_each_visible_row(&self, mut visit: impl FnMut(u32, &[u32])) {
+        let mut start = 0usize;
+        for &(y, end) in &self.visible_rows {
+            let end = end as usize;
+            if let Some(cells) = self.visible_cells.get(start..end) {
+                visit(y, cells);
+            }
+            start = end;
+        }
+    }
+
+    /// Finds the visible cells: a cell is visible when its centre lies in front of the camera,
+    /// projects into the image horizontally and lies within its ray's range. Per row, only
+    /// the cells within the longest range of the camera are tested.
+    fn collect_visible_cells(&mut self) {
+        self.visible_cells.clear();
+        self.visible_rays.clear();
+        self.visible_rows.clear();
         if self.ranges_m.is_empty() || self.rect.is_empty() {
             return;
         }
@@ -136,30 +183,52 @@ impl FrameView {
         let res = g.resolution_m;
         let (fw, rt) = (self.forward_in_odom, self.right_in_odom);
         let width = g.width_cells as usize;
-        let stride = self.column_stride.max(1) as f64;
+        let inv_stride = 1.0 / self.column_stride.max(1) as f64;
         let width_px = self.width_px as f64;
-        let x_start =
+        let max_range = self.ranges_m.iter().fold(0.0f32, |a, &b| a.max(b)) as f64;
+        let rays = self.ranges_m.len();
+        // Where the row's cell centres start, relative to the camera, metres.
+        let x0_rel =
             g.origin_in_odom_m.x + (self.rect.x0 as f64 + 0.5) * res - self.camera_in_odom_m.x;
         for y in self.rect.y0..self.rect.y1 {
             let dy = g.origin_in_odom_m.y + (y as f64 + 0.5) * res - self.camera_in_odom_m.y;
+            if dy.abs() > max_range {
+                continue;
+            }
+            // Cells farther than the longest range along x cannot be visible.
+            let half = (max_range * max_range - dy * dy).max(0.0).sqrt();
+            let lo = ((-half - x0_rel) / res).floor().max(0.0) as u32;
+            let hi = (((half - x0_rel) / res).ceil() + 1.0).max(0.0) as u32;
+            let xa = self.rect.x0.saturating_add(lo).min(self.rect.x1);
+            let xb = self.rect.x0.saturating_add(hi).min(self.rect.x1);
             let row = y as usize * width;
-            let mut dx = x_start;
-            for x in self.rect.x0..self.rect.x1 {
-                let fwd = dx * fw.x + dy * fw.y;
+            let before = self.visible_cells.len();
+            // The forward and lateral offsets are linear along the row.
+            let dx0 = x0_rel + (xa - self.rect.x0) as f64 * res;
+            let mut fwd = dx0 * fw.x + dy * fw.y;
+            let mut lat = dx0 * rt.x + dy * rt.y;
+            let (dfwd, dlat) = (fw.x * res, rt.x * res);
+            let mut dx = dx0;
+            for x in xa..xb {
                 if fwd > 0.0 {
-                    let lat = dx * rt.x + dy * rt.y;
                     let u = self.cx_px + self.fx_px * lat / fwd;
                     if u >= 0.0 && u < width_px {
-                        let ray = (u / stride) as usize;
+                        let ray = ((u * inv_stride) as usize).min(rays - 1);
                         if let Some(&range_m) = self.ranges_m.get(ray) {
                             let range = range_m as f64;
                             if dx * dx + dy * dy <= range * range {
-                                visit(row + x as usize, ray);
+                                self.visible_cells.push((row + x as usize) as u32);
+                                self.visible_rays.push(ray as u32);
                             }
                         }
                     }
                 }
+                fwd += dfwd;
+                lat += dlat;
                 dx += res;
+            }
+            if self.visible_cells.len() > before {
+                self.visible_rows.push((y, self.visible_cells.len() as u32));
             }
         }
     }
@@ -200,7 +269,7 @@ mod tests {
         v.column_stride = 2;
         v.ranges_m = vec![range_m; 50];
         v.confidences = vec![1.0; 50];
-        v.update_rect();
+        v.update_visibility();
         v
     }
 
