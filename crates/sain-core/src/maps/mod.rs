@@ -38,6 +38,7 @@ pub mod grid;
 pub mod object;
 pub mod obstacle;
 pub mod pipeline;
+pub mod pocket;
 pub mod room;
 pub mod skeleton;
 pub mod synthetic;
@@ -56,6 +57,7 @@ pub use object::{
 };
 pub use obstacle::{DepthFrame, ObstacleMap, ObstacleMapConfig};
 pub use pipeline::{AgentMaps, MapTimings};
+pub use pocket::PocketSizer;
 pub use room::{segment_rooms, Room, RoomId, RoomLabel, RoomMap, RoomMapConfig, Segmentation};
 pub use value::ValueMap;
 pub use view::FrameView;
