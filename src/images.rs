@@ -38,7 +38,7 @@ pub fn save_depth(
     let mut rgb = Vec::with_capacity(depth.as_raw_m().len() * 3);
     for d in depth.as_raw_m() {
         let t = (f64::from(*d) / max_depth_m).clamp(0.0, 1.0);
-        rgb.extend_from_slice(&colour_ramp(t));
+        rgb.extend_from_slice(&sain_draw::colour::depth_ramp(t));
     }
     save_rgb(
         preview,
@@ -55,35 +55,11 @@ pub fn save_instances(path: &Path, width_px: u32, height_px: u32, ids: &[u32]) -
     save_rgb(path, &RgbImage::from_raw(width_px, height_px, rgb)?)
 }
 
-/// A perceptually ordered ramp from near (yellow) to far (dark blue).
-fn colour_ramp(t: f64) -> [u8; 3] {
-    const STOPS: [[f64; 3]; 5] = [
-        [253.0, 231.0, 37.0],
-        [94.0, 201.0, 98.0],
-        [33.0, 145.0, 140.0],
-        [59.0, 82.0, 139.0],
-        [68.0, 1.0, 84.0],
-    ];
-    let x = t * (STOPS.len() - 1) as f64;
-    let i = (x.floor() as usize).min(STOPS.len() - 2);
-    let f = x - i as f64;
-    let mut out = [0u8; 3];
-    for c in 0..3 {
-        out[c] = (STOPS[i][c] * (1.0 - f) + STOPS[i + 1][c] * f).round() as u8;
-    }
-    out
-}
-
-/// A stable, well-spread colour for an instance id.
+/// A stable, well-spread colour for an instance id (0, no instance, is black).
 pub fn id_colour(id: u32) -> [u8; 3] {
     if id == 0 {
-        return [0, 0, 0];
+        [0, 0, 0]
+    } else {
+        sain_draw::colour::id_colour(id)
     }
-    let mut h = id.wrapping_mul(0x9e37_79b9);
-    h ^= h >> 15;
-    [
-        (h & 0xff) as u8 | 0x40,
-        ((h >> 8) & 0xff) as u8 | 0x40,
-        ((h >> 16) & 0xff) as u8 | 0x40,
-    ]
 }

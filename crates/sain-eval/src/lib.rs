@@ -3,6 +3,7 @@
 pub mod agent_run;
 pub mod metrics;
 pub mod outcome;
+pub mod pictures;
 
 pub mod batch;
 pub mod eval_set;
@@ -13,6 +14,7 @@ pub mod preset;
 pub mod records;
 pub mod reference;
 pub mod report;
+pub mod report_html;
 pub mod run_folder;
 pub mod run_lock;
 pub mod shard;

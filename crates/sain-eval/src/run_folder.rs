@@ -42,6 +42,8 @@ pub const REPORT_CSV_FILE: &str = "report.csv";
 pub const REPORT_JSON_FILE: &str = "report.json";
 /// Plot file name.
 pub const PLOT_FILE: &str = "budget_plot.png";
+/// The browsable report (tables, plot, every episode).
+pub const REPORT_HTML_FILE: &str = "report.html";
 
 /// Errors of run folders.
 #[derive(Debug, Error)]
@@ -271,8 +273,8 @@ impl RunFolder {
         Ok(read_records(&self.records_path())?.records)
     }
 
-    /// Writes `report.md`, `report.csv`, `report.json` and `budget_plot.png`; returns their
-    /// paths.
+    /// Writes `report.md`, `report.csv`, `report.json`, `budget_plot.png` and `report.html`;
+    /// returns their paths.
     pub fn write_reports(&self, report: &Report) -> Result<Vec<PathBuf>, RunFolderError> {
         // Each report is written beside and renamed over: a failed write (a full disk) leaves
         // the previous report whole, never an empty one.
@@ -312,6 +314,9 @@ impl RunFolder {
         };
         write_plot(&plot_path, &points_from_report(report), &spec)?;
         paths.push(plot_path);
+        let records = self.read_records()?;
+        let html = crate::report_html::report_html_of_folder(report, &records, &self.dir);
+        paths.push(write(REPORT_HTML_FILE, &html)?);
         Ok(paths)
     }
 }
@@ -538,7 +543,8 @@ mod tests {
             &crate::report::ReportOptions::default(),
         );
         let paths = folder.write_reports(&report).unwrap();
-        assert_eq!(paths.len(), 4);
+        assert_eq!(paths.len(), 5);
+        assert!(paths.contains(&dir.path().join(REPORT_HTML_FILE)));
         for p in &paths {
             assert!(std::fs::metadata(p).unwrap().len() > 0, "{}", p.display());
         }

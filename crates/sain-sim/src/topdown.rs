@@ -1,13 +1,16 @@
 //! A top-down drawing of a house (north, `+y`, up) with an episode overlay: rooms in their
-//! floor colours with labels, walls, objects as footprints, the target and its same-category
-//! distractors highlighted, view points, the shortest path, a trajectory, start and agent
-//! poses.
+//! floor colours with labels (placed so that they do not overlap), walls, objects as
+//! footprints, the target and its same-category distractors highlighted, view points, the
+//! shortest path, a trajectory, start and agent poses.
 //!
-//! Drawing works in world units: every shape is a predicate or distance function on the world
-//! point at a pixel centre, evaluated over the shape's pixel bounding box. Simple, exact at
-//! any scale, and fast enough for images of a few hundred pixels a side.
+//! Drawn with the workspace's drawing layer (`sain-draw`): world shapes are mapped to pixels
+//! (`ppm` pixels per metre, the house bounds plus a margin) and painted as the pixels whose
+//! centres they cover.
 
 use glam::DVec2;
+use sain_draw::colour::{darken, lighten};
+use sain_draw::labels::{place_labels, LabelBox};
+use sain_draw::{Canvas, Rgb};
 use sain_types::{Pose2, RgbImage};
 
 use crate::geometry::{Footprint, Rect};
@@ -76,9 +79,26 @@ const MARGIN_M: f64 = 0.5;
 /// Largest image side, pixels.
 const MAX_SIDE_PX: f64 = 8192.0;
 
-/// Draws `house` seen from above at `pixels_per_m` (clamped to `1..=200`; non-finite values
-/// use 20) with `overlay` on top. North (`+y`) is up, east (`+x`) right.
-pub fn draw_top_down(house: &House, overlay: &TopDownOverlay, pixels_per_m: f64) -> RgbImage {
+/// The pixel frame of a drawing: the world rectangle it shows and its scale.
+#[derive(Debug, Clone, Copy)]
+struct Frame {
+    /// World x of the left image border, metres.
+    x0_m: f64,
+    /// World y of the top image border, metres.
+    y1_m: f64,
+    /// Pixels per metre.
+    ppm: f64,
+}
+
+impl Frame {
+    /// Pixel coordinates (continuous, `y` down) of a world point.
+    fn px(&self, p: DVec2) -> (f64, f64) {
+        ((p.x - self.x0_m) * self.ppm, (self.y1_m - p.y) * self.ppm)
+    }
+}
+
+/// The frame and pixel size of a drawing of `house` at `pixels_per_m`.
+fn frame_of(house: &House, pixels_per_m: f64) -> (Frame, u32, u32) {
     let mut ppm = if pixels_per_m.is_finite() {
         pixels_per_m.clamp(1.0, 200.0)
     } else {
@@ -92,8 +112,63 @@ pub fn draw_top_down(house: &House, overlay: &TopDownOverlay, pixels_per_m: f64)
     }
     let size = bounds.size();
     ppm = ppm.min(MAX_SIDE_PX / size.x.max(size.y));
-    let mut canvas = Canvas::new(bounds, ppm);
-    canvas.fill_all(BACKGROUND_RGB);
+    let width_px = ((size.x * ppm).ceil() as u32).max(1);
+    let height_px = ((size.y * ppm).ceil() as u32).max(1);
+    let frame = Frame {
+        x0_m: bounds.min.x,
+        y1_m: bounds.max.y,
+        ppm,
+    };
+    (frame, width_px, height_px)
+}
+
+/// The line height of room labels at `ppm` pixels per metre, pixels.
+fn label_px(ppm: f64) -> f32 {
+    (ppm * 0.5).clamp(11.0, 48.0) as f32
+}
+
+/// A room type's name as written on the plan: first letter capital ("Dining room").
+fn room_label(name: &str) -> String {
+    let mut chars = name.chars();
+    match chars.next() {
+        Some(first) => first.to_uppercase().chain(chars).collect(),
+        None => String::new(),
+    }
+}
+
+/// The room labels of `house` drawn at `pixels_per_m`, with the boxes they are placed in
+/// (pixels): each wants the centre of its room and moves where it would overlap another.
+pub fn room_label_boxes(house: &House, pixels_per_m: f64) -> Vec<(String, LabelBox)> {
+    let (frame, w, h) = frame_of(house, pixels_per_m);
+    let size = label_px(frame.ppm);
+    let texts: Vec<String> = house
+        .rooms
+        .iter()
+        .map(|r| room_label(r.room_type.name()))
+        .collect();
+    let wanted: Vec<LabelBox> = house
+        .rooms
+        .iter()
+        .zip(&texts)
+        .map(|(r, t)| {
+            let (cx, cy) = frame.px(r.rect.centre());
+            let (tw, th) = sain_draw::font::text_size(t, size);
+            LabelBox::centred(cx, cy, f64::from(tw), f64::from(th))
+        })
+        .collect();
+    let placed = place_labels(&wanted, f64::from(w), f64::from(h), &[]);
+    texts.into_iter().zip(placed).collect()
+}
+
+/// Draws `house` seen from above at `pixels_per_m` (clamped to `1..=200`; non-finite values
+/// use 20) with `overlay` on top. North (`+y`) is up, east (`+x`) right.
+pub fn draw_top_down(house: &House, overlay: &TopDownOverlay, pixels_per_m: f64) -> RgbImage {
+    let (frame, width_px, height_px) = frame_of(house, pixels_per_m);
+    let mut canvas = Painter {
+        canvas: Canvas::new(width_px, height_px, BACKGROUND_RGB),
+        frame,
+    };
+    let ppm = frame.ppm;
 
     for room in &house.rooms {
         let floor = lighten(room.floor_rgb, 0.35);
@@ -112,10 +187,15 @@ pub fn draw_top_down(house: &House, overlay: &TopDownOverlay, pixels_per_m: f64)
     }
 
     if overlay.room_labels {
-        let scale = (ppm / 12.0).round().clamp(1.0, 8.0) as i64;
-        for room in &house.rooms {
-            let label = room.room_type.name().to_ascii_uppercase();
-            canvas.text_centred(room.rect.centre(), &label, scale, LABEL_RGB);
+        let size = label_px(ppm);
+        for (text, b) in room_label_boxes(house, ppm) {
+            canvas.canvas.text(
+                b.x.round() as i64,
+                b.y.round() as i64,
+                &text,
+                size,
+                LABEL_RGB,
+            );
         }
     }
 
@@ -147,11 +227,12 @@ pub fn draw_top_down(house: &House, overlay: &TopDownOverlay, pixels_per_m: f64)
         );
     }
 
-    canvas.polyline(&overlay.trajectory_m, 1.2 * px, TRAJECTORY_RGB);
-    canvas.polyline(&overlay.path_m, 1.2 * px, PATH_RGB);
-    let dot_m = (2.5 * px).max(0.04);
+    canvas.polyline(&overlay.trajectory_m, 1.2, TRAJECTORY_RGB);
+    canvas.polyline(&overlay.path_m, 1.2, PATH_RGB);
+    let dot_px = 2.5_f64.max(0.04 * ppm);
     for &p in &overlay.view_points_m {
-        canvas.fill_disc(p, dot_m, VIEW_POINT_RGB);
+        let (x, y) = frame.px(p);
+        canvas.canvas.disc(x, y, dot_px, VIEW_POINT_RGB);
     }
     let arrow_m = (8.0 * px).max(0.25);
     if let Some(pose) = overlay.start {
@@ -160,248 +241,85 @@ pub fn draw_top_down(house: &House, overlay: &TopDownOverlay, pixels_per_m: f64)
     if let Some(pose) = overlay.agent {
         canvas.arrow(pose, arrow_m, AGENT_RGB);
     }
-    canvas.into_image()
+    let image = canvas.canvas.into_image();
+    let (w, h) = (image.width(), image.height());
+    RgbImage::from_raw(w, h, image.into_raw()).unwrap_or_else(|_| RgbImage::new(w, h))
 }
 
-/// `c` moved towards white by `amount` in `[0, 1]`.
-fn lighten(c: [u8; 3], amount: f64) -> [u8; 3] {
-    c.map(|x| (x as f64 + (255.0 - x as f64) * amount).round() as u8)
+/// A canvas with the world-to-pixel frame: world shapes in metres.
+struct Painter {
+    canvas: Canvas,
+    frame: Frame,
 }
 
-/// `c` scaled by `factor` in `[0, 1]`.
-fn darken(c: [u8; 3], factor: f64) -> [u8; 3] {
-    c.map(|x| (x as f64 * factor).round() as u8)
-}
-
-/// Signed distance from `p` to the boundary of `fp` (negative inside), metres.
-fn footprint_sdf(fp: &Footprint, p: DVec2) -> f64 {
-    match *fp {
-        Footprint::Rect(r) => {
-            let c = r.centre();
-            let half = r.size() * 0.5;
-            let q = (p - c).abs() - half;
-            q.max(DVec2::ZERO).length() + q.x.max(q.y).min(0.0)
-        }
-        Footprint::Circle { centre, radius_m } => (p - centre).length() - radius_m,
-    }
-}
-
-/// Distance from `p` to the segment `a`-`b`, metres.
-fn segment_distance(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-    let ab = b - a;
-    let len2 = ab.length_squared();
-    let s = if len2 > 0.0 {
-        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p - (a + ab * s)).length()
-}
-
-/// Whether `p` lies inside the triangle `a, b, c` (either winding).
-fn in_triangle(p: DVec2, a: DVec2, b: DVec2, c: DVec2) -> bool {
-    let d1 = (b - a).perp_dot(p - a);
-    let d2 = (c - b).perp_dot(p - b);
-    let d3 = (a - c).perp_dot(p - c);
-    let neg = d1 < 0.0 || d2 < 0.0 || d3 < 0.0;
-    let pos = d1 > 0.0 || d2 > 0.0 || d3 > 0.0;
-    !(neg && pos)
-}
-
-/// 3x5 glyphs of the capital letters, one row of three bits per byte (bit 2 = left column).
-fn glyph(c: char) -> Option<[u8; 5]> {
-    let g = match c {
-        'A' => [2, 5, 7, 5, 5],
-        'B' => [6, 5, 6, 5, 6],
-        'C' => [3, 4, 4, 4, 3],
-        'D' => [6, 5, 5, 5, 6],
-        'E' => [7, 4, 6, 4, 7],
-        'F' => [7, 4, 6, 4, 4],
-        'G' => [3, 4, 5, 5, 3],
-        'H' => [5, 5, 7, 5, 5],
-        'I' => [7, 2, 2, 2, 7],
-        'J' => [1, 1, 1, 5, 2],
-        'K' => [5, 5, 6, 5, 5],
-        'L' => [4, 4, 4, 4, 7],
-        'M' => [5, 7, 7, 5, 5],
-        'N' => [6, 5, 5, 5, 5],
-        'O' => [2, 5, 5, 5, 2],
-        'P' => [6, 5, 6, 4, 4],
-        'Q' => [2, 5, 5, 6, 3],
-        'R' => [6, 5, 6, 5, 5],
-        'S' => [3, 4, 2, 1, 6],
-        'T' => [7, 2, 2, 2, 2],
-        'U' => [5, 5, 5, 5, 7],
-        'V' => [5, 5, 5, 5, 2],
-        'W' => [5, 5, 7, 7, 5],
-        'X' => [5, 5, 2, 5, 5],
-        'Y' => [5, 5, 2, 2, 2],
-        'Z' => [7, 1, 2, 4, 7],
-        ' ' => [0, 0, 0, 0, 0],
-        _ => return None,
-    };
-    Some(g)
-}
-
-/// An RGB raster over a world rectangle, north up.
-struct Canvas {
-    width_px: usize,
-    height_px: usize,
-    data: Vec<u8>,
-    /// World x of the left image border, metres.
-    x0_m: f64,
-    /// World y of the top image border, metres.
-    y1_m: f64,
-    ppm: f64,
-}
-
-impl Canvas {
-    fn new(bounds: Rect, ppm: f64) -> Self {
-        let size = bounds.size();
-        let width_px = ((size.x * ppm).ceil() as usize).max(1);
-        let height_px = ((size.y * ppm).ceil() as usize).max(1);
-        Self {
-            width_px,
-            height_px,
-            data: vec![0; width_px * height_px * 3],
-            x0_m: bounds.min.x,
-            y1_m: bounds.max.y,
-            ppm,
-        }
+impl Painter {
+    /// The pixels whose centres lie in the world rectangle `r`.
+    fn fill_rect(&mut self, r: &Rect, rgb: Rgb) {
+        let (xa, ya) = self.frame.px(DVec2::new(r.min.x, r.max.y));
+        let (xb, yb) = self.frame.px(DVec2::new(r.max.x, r.min.y));
+        self.canvas.fill_box(xa, ya, xb, yb, rgb);
     }
 
-    fn into_image(self) -> RgbImage {
-        let (w, h) = (self.width_px as u32, self.height_px as u32);
-        RgbImage::from_raw(w, h, self.data).unwrap_or_else(|_| RgbImage::new(w, h))
-    }
-
-    fn fill_all(&mut self, rgb: [u8; 3]) {
-        for px in self.data.chunks_exact_mut(3) {
-            px.copy_from_slice(&rgb);
-        }
-    }
-
-    /// World point at the centre of pixel `(i, j)`.
-    fn world_at(&self, i: usize, j: usize) -> DVec2 {
-        DVec2::new(
-            self.x0_m + (i as f64 + 0.5) / self.ppm,
-            self.y1_m - (j as f64 + 0.5) / self.ppm,
-        )
-    }
-
-    /// Pixel of a world point (may lie outside the image).
-    fn pixel_of(&self, p: DVec2) -> (f64, f64) {
-        ((p.x - self.x0_m) * self.ppm, (self.y1_m - p.y) * self.ppm)
-    }
-
-    fn put(&mut self, i: usize, j: usize, rgb: [u8; 3]) {
-        if i < self.width_px && j < self.height_px {
-            let k = (j * self.width_px + i) * 3;
-            if let Some(px) = self.data.get_mut(k..k + 3) {
-                px.copy_from_slice(&rgb);
-            }
-        }
-    }
-
-    /// Sets every pixel of the world box `area` whose centre satisfies `inside`; when none
-    /// does (a shape thinner than a pixel), the pixel at the box centre is set.
-    fn fill_where(&mut self, area: Rect, rgb: [u8; 3], inside: impl Fn(DVec2) -> bool) {
-        let (xa, ya) = self.pixel_of(DVec2::new(area.min.x, area.max.y));
-        let (xb, yb) = self.pixel_of(DVec2::new(area.max.x, area.min.y));
-        let clamp_x = |v: f64| v.clamp(0.0, self.width_px as f64) as usize;
-        let clamp_y = |v: f64| v.clamp(0.0, self.height_px as f64) as usize;
-        let (i0, i1) = (clamp_x(xa.floor()), clamp_x(xb.ceil()));
-        let (j0, j1) = (clamp_y(ya.floor()), clamp_y(yb.ceil()));
-        let mut any = false;
-        for j in j0..j1 {
-            for i in i0..i1 {
-                if inside(self.world_at(i, j)) {
-                    self.put(i, j, rgb);
-                    any = true;
+    fn fill_footprint(&mut self, fp: &Footprint, rgb: Rgb) {
+        match *fp {
+            Footprint::Rect(r) => self.fill_rect(&r, rgb),
+            Footprint::Circle { centre, radius_m } => {
+                let (x, y) = self.frame.px(centre);
+                let r = radius_m * self.frame.ppm;
+                if r < 0.5 {
+                    self.canvas.fill_box(x, y, x, y, rgb);
+                } else {
+                    self.canvas.ring(x, y, 0.0, r, rgb);
                 }
             }
         }
-        if !any {
-            let (ci, cj) = self.pixel_of(area.centre());
-            if ci >= 0.0 && cj >= 0.0 {
-                self.put(ci as usize, cj as usize, rgb);
-            }
-        }
-    }
-
-    fn fill_rect(&mut self, r: &Rect, rgb: [u8; 3]) {
-        let r = *r;
-        self.fill_where(r, rgb, |p| r.contains(p));
-    }
-
-    fn fill_footprint(&mut self, fp: &Footprint, rgb: [u8; 3]) {
-        let fp = *fp;
-        self.fill_where(fp.bounds(), rgb, |p| footprint_sdf(&fp, p) <= 0.0);
     }
 
     /// A band of half-width `half_m` centred on the boundary of `fp`.
-    fn outline_footprint(&mut self, fp: &Footprint, half_m: f64, rgb: [u8; 3]) {
-        let fp = *fp;
-        let area = fp.bounds().expanded(half_m + 1.0 / self.ppm);
-        self.fill_where(area, rgb, |p| footprint_sdf(&fp, p).abs() <= half_m);
-    }
-
-    fn fill_disc(&mut self, centre: DVec2, radius_m: f64, rgb: [u8; 3]) {
-        self.fill_footprint(&Footprint::Circle { centre, radius_m }, rgb);
-    }
-
-    fn polyline(&mut self, points: &[DVec2], half_m: f64, rgb: [u8; 3]) {
-        for pair in points.windows(2) {
-            if let [a, b] = *pair {
-                let area = Rect::from_corners(a, b).expanded(half_m + 1.0 / self.ppm);
-                self.fill_where(area, rgb, |p| segment_distance(p, a, b) <= half_m);
+    fn outline_footprint(&mut self, fp: &Footprint, half_m: f64, rgb: Rgb) {
+        match *fp {
+            Footprint::Rect(r) => {
+                let (lo, hi) = (r.min, r.max);
+                let h = DVec2::splat(half_m);
+                for (a, b) in [
+                    (DVec2::new(lo.x, lo.y), DVec2::new(hi.x, lo.y)),
+                    (DVec2::new(lo.x, hi.y), DVec2::new(hi.x, hi.y)),
+                    (DVec2::new(lo.x, lo.y), DVec2::new(lo.x, hi.y)),
+                    (DVec2::new(hi.x, lo.y), DVec2::new(hi.x, hi.y)),
+                ] {
+                    self.fill_rect(&Rect::from_corners(a - h, b + h), rgb);
+                }
+            }
+            Footprint::Circle { centre, radius_m } => {
+                let (x, y) = self.frame.px(centre);
+                let ppm = self.frame.ppm;
+                let inner = (radius_m - half_m) * ppm;
+                let outer = ((radius_m + half_m) * ppm).max(0.5);
+                self.canvas.ring(x, y, inner, outer, rgb);
             }
         }
     }
 
+    /// A polyline through world points, `half_px` pixels to either side.
+    fn polyline(&mut self, points: &[DVec2], half_px: f64, rgb: Rgb) {
+        let pts: Vec<(f64, f64)> = points.iter().map(|p| self.frame.px(*p)).collect();
+        self.canvas.polyline(&pts, half_px, rgb, 1.0);
+    }
+
     /// A triangle pointing along the pose's heading, `length_m` long, centred on the pose.
-    fn arrow(&mut self, pose: Pose2, length_m: f64, rgb: [u8; 3]) {
+    fn arrow(&mut self, pose: Pose2, length_m: f64, rgb: Rgb) {
         let f = pose.heading();
         let l = f.perp();
         let c = pose.position_m;
         let tip = c + f * (0.6 * length_m);
         let back_l = c - f * (0.4 * length_m) + l * (0.35 * length_m);
         let back_r = c - f * (0.4 * length_m) - l * (0.35 * length_m);
-        let area = Rect::from_corners(c, c).expanded(length_m);
-        self.fill_where(area, rgb, |p| in_triangle(p, tip, back_l, back_r));
-    }
-
-    /// Writes `text` in the 3x5 font, `scale` pixels per font pixel, centred on `centre`.
-    fn text_centred(&mut self, centre: DVec2, text: &str, scale: i64, rgb: [u8; 3]) {
-        let glyphs: Vec<[u8; 5]> = text.chars().filter_map(glyph).collect();
-        let n = glyphs.len() as i64;
-        if n == 0 {
-            return;
-        }
-        let width = (n * 4 - 1) * scale;
-        let height = 5 * scale;
-        let (cx, cy) = self.pixel_of(centre);
-        let left = cx.round() as i64 - width / 2;
-        let top = cy.round() as i64 - height / 2;
-        for (k, g) in glyphs.iter().enumerate() {
-            for (row, bits) in g.iter().enumerate() {
-                for col in 0..3i64 {
-                    if bits >> (2 - col) & 1 == 0 {
-                        continue;
-                    }
-                    let x0 = left + (k as i64 * 4 + col) * scale;
-                    let y0 = top + row as i64 * scale;
-                    for dy in 0..scale {
-                        for dx in 0..scale {
-                            let (x, y) = (x0 + dx, y0 + dy);
-                            if x >= 0 && y >= 0 {
-                                self.put(x as usize, y as usize, rgb);
-                            }
-                        }
-                    }
-                }
-            }
-        }
+        let corners = [
+            self.frame.px(tip),
+            self.frame.px(back_l),
+            self.frame.px(back_r),
+        ];
+        self.canvas.polygon(&corners, rgb);
     }
 }
 
@@ -517,11 +435,18 @@ mod tests {
         let count = |img: &RgbImage| {
             img.as_raw()
                 .chunks_exact(3)
-                .filter(|p| *p == LABEL_RGB)
+                .filter(|p| p.iter().zip(LABEL_RGB).all(|(a, b)| a.abs_diff(b) < 20))
                 .count()
         };
-        assert!(count(&with) > 50, "{}", count(&with));
+        assert!(count(&with) > 10, "{}", count(&with));
         assert_eq!(count(&without), 0);
+        let changed = with
+            .as_raw()
+            .chunks_exact(3)
+            .zip(without.as_raw().chunks_exact(3))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(changed > 100, "{changed}");
         // Image size: (8 + 0.1 + 1) m x (4 + 0.1 + 1) m at 30 px/m.
         assert!(
             (273..=274).contains(&with.width_px()),
@@ -542,26 +467,51 @@ mod tests {
 
     #[test]
     fn every_letter_of_room_names_has_a_glyph() {
+        use ab_glyph::Font;
+        let font = sain_draw::font::font().expect("the embedded font");
         for t in RoomType::ALL {
-            for c in t.name().to_ascii_uppercase().chars() {
-                assert!(glyph(c).is_some(), "{c}");
+            for c in room_label(t.name()).chars() {
+                assert_ne!(font.glyph_id(c).0, 0, "{c}");
             }
         }
-        assert!(glyph('?').is_none());
+        assert_eq!(room_label("dining room"), "Dining room");
+        assert_eq!(room_label(""), "");
     }
 
     #[test]
-    fn shape_helpers() {
-        let r = Footprint::Rect(Rect::from_corners(DVec2::ZERO, DVec2::new(2.0, 1.0)));
-        assert!((footprint_sdf(&r, DVec2::new(1.0, 0.5)) + 0.5).abs() < 1e-12);
-        assert!((footprint_sdf(&r, DVec2::new(3.0, 0.5)) - 1.0).abs() < 1e-12);
-        assert!(
-            (segment_distance(DVec2::new(1.0, 1.0), DVec2::ZERO, DVec2::new(2.0, 0.0)) - 1.0).abs()
-                < 1e-12
-        );
-        let (a, b, c) = (DVec2::ZERO, DVec2::new(1.0, 0.0), DVec2::new(0.0, 1.0));
-        assert!(in_triangle(DVec2::new(0.2, 0.2), a, b, c));
-        assert!(in_triangle(DVec2::new(0.2, 0.2), a, c, b));
-        assert!(!in_triangle(DVec2::new(0.8, 0.8), a, b, c));
+    fn room_labels_of_generated_houses_do_not_overlap() {
+        let config = crate::generator::GeneratorConfig::default();
+        for seed in 0..12 {
+            let house = crate::generator::generate_house(seed, &config).expect("house");
+            for ppm in [20.0, 50.0, 100.0] {
+                let boxes = room_label_boxes(&house, ppm);
+                assert_eq!(boxes.len(), house.rooms.len());
+                for (i, (ta, a)) in boxes.iter().enumerate() {
+                    for (tb, b) in &boxes[i + 1..] {
+                        assert_eq!(
+                            a.overlap_area(b),
+                            0.0,
+                            "seed {seed}: {ta} {a:?} / {tb} {b:?}"
+                        );
+                    }
+                }
+            }
+        }
+        // Two small rooms side by side: centred, their names would collide; placed, they
+        // do not.
+        let house = fixtures::two_rooms(1.5).build();
+        let boxes = room_label_boxes(&house, 100.0);
+        let (frame, _, _) = frame_of(&house, 100.0);
+        let centred: Vec<LabelBox> = house
+            .rooms
+            .iter()
+            .zip(&boxes)
+            .map(|(r, (_, b))| {
+                let (cx, cy) = frame.px(r.rect.centre());
+                LabelBox::centred(cx, cy, b.w, b.h)
+            })
+            .collect();
+        assert!(centred[0].overlap_area(&centred[1]) > 0.0, "{centred:?}");
+        assert_eq!(boxes[0].1.overlap_area(&boxes[1].1), 0.0, "{boxes:?}");
     }
 }
