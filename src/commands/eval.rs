@@ -44,6 +44,17 @@ pub struct EvalArgs {
 pub enum EvalCommand {
     /// Merge the records of run folders (e.g. the shards of one run) and write the report.
     Merge(MergeArgs),
+    /// Rewrite the reports (report.md, .csv, .json, budget_plot.png, report.html) of an
+    /// existing run folder from its records.
+    Report(ReportArgs),
+}
+
+/// Arguments of `sain eval report`.
+#[derive(Debug, Args)]
+pub struct ReportArgs {
+    /// The run folder.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
 }
 
 /// Options of `sain eval` (a run).
@@ -127,6 +138,7 @@ impl EpisodeRunner for CliRunner {
 pub fn run(args: &EvalArgs, config: &SainConfig) -> Result<()> {
     match &args.command {
         Some(EvalCommand::Merge(merge)) => run_merge(merge),
+        Some(EvalCommand::Report(report)) => run_report(report),
         None => run_eval(&args.run, config),
     }
 }
@@ -429,6 +441,16 @@ fn check_all_episodes(episodes: &[Episode], config: &SainConfig, source: &str) -
         episodes.len(),
         list.join("\n")
     )
+}
+
+fn run_report(args: &ReportArgs) -> Result<()> {
+    let folder = RunFolder::new(&args.out);
+    let manifest = folder.read_manifest()?;
+    let episodes = folder.read_episodes()?;
+    let report = write_report(&folder, &manifest, &episodes)?;
+    print_report(&report)?;
+    eprintln!("reports rewritten in {}", args.out.display());
+    Ok(())
 }
 
 fn run_merge(args: &MergeArgs) -> Result<()> {

@@ -1,6 +1,8 @@
 //! End-to-end behaviour of the agent in the built-in world: it finds targets, route answers
 //! point the way, an oracle "no" is final, and budgets hold.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // An integration test may unwrap.
+
 use glam::DVec2;
 use sain_core::agent::trace::AnswerEffect;
 use sain_core::agent::{preset_config, QuestionBudget};

@@ -1,6 +1,8 @@
 //! The agent refuses an instruction or an answer longer than its bounds with an error that
 //! names the bound, and reads texts up to the bound.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // An integration test may unwrap.
+
 use sain_core::agent::{
     preset_config, AgentError, SainAgent, MAX_ANSWER_CHARS, MAX_INSTRUCTION_CHARS,
 };

@@ -2,6 +2,8 @@
 //! holds, reading it returns records, a damaged tail or an error naming the line, never a
 //! panic; and a valid file cut at any byte reads back as its whole lines plus a damaged tail.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // An integration test may unwrap.
+
 use std::io::Write;
 
 use proptest::prelude::*;

@@ -2,6 +2,8 @@
 //! about as often when the oracle speaks with its test-only phrasing table (other synonyms,
 //! other sentence frames) as with its default one, on a fixed set of episodes.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // An integration test may unwrap.
+
 use sain_eval::agent_run::{run_variant, RunOptions};
 use sain_eval::eval_set::EvalSet;
 use sain_eval::outcome::score_log;

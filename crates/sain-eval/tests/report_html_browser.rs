@@ -4,6 +4,8 @@
 //! browser dumps afterwards is read back. Without a browser the test fails, unless
 //! `SAIN_SKIP_BROWSER_TESTS=1` says to skip it (CI installs Chromium).
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // An integration test may unwrap.
+
 use std::path::Path;
 use std::process::Command;
 
@@ -19,7 +21,12 @@ fn record(variant: &str, episode: &str, spl: f64, steps: u32) -> EpisodeRecord {
         variant: variant.into(),
         episode_id: episode.into(),
         house_seed: 1,
-        target_category: if steps % 2 == 0 { "chair" } else { "bed" }.into(),
+        target_category: if steps.is_multiple_of(2) {
+            "chair"
+        } else {
+            "bed"
+        }
+        .into(),
         success,
         spl,
         oracle_success: success,
@@ -103,12 +110,7 @@ fn rows(dom: &str) -> Vec<(String, String, String, bool)> {
                     text.split('<').next().unwrap_or("").to_string()
                 })
                 .collect();
-            (
-                cells[0].clone(),
-                cells[1].clone(),
-                cells[6].clone(),
-                hidden,
-            )
+            (cells[0].clone(), cells[1].clone(), cells[6].clone(), hidden)
         })
         .collect()
 }
@@ -155,12 +157,17 @@ fn the_episode_table_renders_sorts_and_filters_in_a_browser() {
 
     // Renders: every record a visible row, in the report's order; the script ran.
     let dom = dump_dom(&browser, &page, "", &profile);
-    assert!(dom.contains("data-ready=\"yes\""), "the page's script did not run");
+    assert!(
+        dom.contains("data-ready=\"yes\""),
+        "the page's script did not run"
+    );
     let all = rows(&dom);
     assert_eq!(all.len(), 5);
     assert!(all.iter().all(|r| !r.3));
     assert_eq!(
-        all.iter().map(|r| (r.0.as_str(), r.1.as_str())).collect::<Vec<_>>(),
+        all.iter()
+            .map(|r| (r.0.as_str(), r.1.as_str()))
+            .collect::<Vec<_>>(),
         [
             ("fbe", "ep-a"),
             ("fbe", "ep-b"),
@@ -184,7 +191,10 @@ fn the_episode_table_renders_sorts_and_filters_in_a_browser() {
     let dom = dump_dom(&browser, &page, "variant=sain-d&outcome=fail", &profile);
     let visible: Vec<_> = rows(&dom).into_iter().filter(|r| !r.3).collect();
     assert_eq!(visible.len(), 1);
-    assert_eq!((visible[0].0.as_str(), visible[0].1.as_str()), ("sain-d", "ep-c"));
+    assert_eq!(
+        (visible[0].0.as_str(), visible[0].1.as_str()),
+        ("sain-d", "ep-c")
+    );
     assert_eq!(shown(&dom), "1 of 5 episodes");
     let dom = dump_dom(&browser, &page, "q=ep-b&sort=steps&dir=asc", &profile);
     let visible: Vec<_> = rows(&dom).into_iter().filter(|r| !r.3).collect();

@@ -3,6 +3,8 @@
 //! read), masks are imperfect, the direct judge is not the similarity verifier, and the yes/no
 //! check leans to "yes" on look-alikes.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // An integration test may unwrap.
+
 use std::sync::Arc;
 
 use glam::DVec2;

@@ -2,6 +2,8 @@
 //! episode file reader and the oracle's question classifier.
 //! Each returns a value or a typed error, never panics, within a bounded number of cases.
 
+#![allow(clippy::unwrap_used, clippy::expect_used)] // An integration test may unwrap.
+
 use std::io::Write;
 
 use proptest::prelude::*;
