@@ -81,9 +81,7 @@ fn main() -> ExitCode {
         Command::Play(args) => commands::play::run(args, &config),
         Command::Run(args) => commands::run::run(args, &config),
         Command::Frames(args) => commands::frames::run(args, &config),
-        Command::Maps(args) => {
-            commands::maps::run(args, &sain_core::agent::config::MapsConfig::default())
-        }
+        Command::Maps(args) => commands::maps::run(args, &config.agent.maps),
         Command::Models(cmd) => commands::models::run(cmd, &config),
         Command::Perception(cmd) => commands::perception::run(cmd, &config),
         Command::Config => config::print(&config),

@@ -216,8 +216,8 @@ pub fn run(args: &MapsArgs, maps_config: &MapsConfig) -> Result<()> {
     let mut maps = AgentMaps::new(
         obstacle_config,
         object_config,
-        maps_config.graph.clone(),
-        maps_config.room.clone(),
+        maps_config.graph,
+        maps_config.room,
     )
     .context("building the maps")?;
     let refresh_every = args
