@@ -11,7 +11,7 @@ use serde_json::{json, Value};
 mod common;
 use common::{sain, text};
 
-const OPERATIONS: [&str; 14] = [
+const OPERATIONS: [&str; 15] = [
     "image_text_score",
     "detect",
     "segment",
@@ -23,6 +23,7 @@ const OPERATIONS: [&str; 14] = [
     "refine_evidence",
     "similarity",
     "match_route",
+    "parse_route_intent",
     "answer_to_facts",
     "phrase_question",
     "room_relevance",
@@ -68,7 +69,7 @@ fn check_with_the_default_config_passes_and_lists_every_operation() {
         assert!(line.contains(" ok "), "{line}");
         assert!(line.contains("built-in"), "{line}");
     }
-    assert!(t.contains("all 14 operations ok"), "{t}");
+    assert!(t.contains("all 15 operations ok"), "{t}");
 }
 
 #[test]
@@ -98,7 +99,7 @@ fn check_against_a_closed_port_fails_naming_the_url() {
     // Perception stays built-in and works.
     let detect = t.lines().find(|l| l.starts_with("detect")).unwrap();
     assert!(detect.contains(" ok "), "{detect}");
-    assert!(t.contains("11 of 14 operations failed"), "{t}");
+    assert!(t.contains("12 of 15 operations failed"), "{t}");
 }
 
 /// The JSON answer a sensible model gives to each operation's prompt.
@@ -114,6 +115,9 @@ fn answer_for(operation: &str) -> Value {
         "refine_evidence" => json!({"evidence": "A white appliance."}),
         "similarity" => json!({"score": 0.9, "reason": "the colour matches"}),
         "match_route" => json!({"path_id": 1, "reason": "the answer says turn left"}),
+        "parse_route_intent" => json!({"reasoning": "turn left, then the kitchen",
+            "initial_heading": "left", "initial_angle_deg": 90.0, "first_leg_m": 2.0,
+            "distance_m": 5.0, "later_turns": [], "rooms": ["kitchen"], "landmarks": []}),
         "answer_to_facts" => json!({"facts": [{"attribute": "colour", "value": "white"}]}),
         "phrase_question" => json!({"question": "What colour is it?"}),
         "room_relevance" => json!({"scores": {"kitchen": 0.6, "bedroom": 0.3}}),

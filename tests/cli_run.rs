@@ -66,7 +66,7 @@ fn trajectory_colours(img: &image::RgbImage) -> usize {
 }
 
 /// Width of the legend panel at the right of `topdown.png`, pixels.
-const LEGEND_WIDTH_PX: u32 = 230;
+const LEGEND_WIDTH_PX: u32 = 250;
 
 /// Whether the map part of `topdown.png` (left of the legend) holds this colour.
 fn map_has_colour(img: &image::RgbImage, rgb: [u8; 3]) -> bool {
