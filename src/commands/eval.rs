@@ -262,12 +262,7 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
                 "reached {} at {} (serves {})",
                 server.server,
                 server.url,
-                server
-                    .traits
-                    .iter()
-                    .map(|t| t.name())
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                server.trait_names()
             );
         }
     } else if !models.used().servers.is_empty() {

@@ -321,6 +321,17 @@ pub struct ServerInfo {
     pub traits: Vec<ModelTrait>,
 }
 
+impl ServerInfo {
+    /// The traits it serves, as a comma-separated list ("vlm, language").
+    pub fn trait_names(&self) -> String {
+        self.traits
+            .iter()
+            .map(|t| t.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
 /// What a model set actually uses: the backend of each trait and every server.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ModelsUsed {
@@ -460,16 +471,7 @@ impl ModelSource {
     pub fn reach(&self) -> Result<Vec<ServerInfo>, ModelSetError> {
         let used = self.used();
         let unreachable = |server: &ServerInfo, error: HttpError| ModelSetError::Unreachable {
-            backend: format!(
-                "{} ({})",
-                server.server,
-                server
-                    .traits
-                    .iter()
-                    .map(|t| t.name())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
+            backend: format!("{} ({})", server.server, server.trait_names()),
             url: server.url.clone(),
             reason: error.to_string(),
         };
