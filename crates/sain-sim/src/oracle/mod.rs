@@ -170,7 +170,12 @@ impl Oracle {
                     context.path_to_target_m,
                     context.distance_to_target_m,
                 );
-                route::phrase_route(&plan, category, &mut self.rng)
+                route::phrase_route(
+                    &plan,
+                    category,
+                    words::WordTables::of(self.config.phrasing),
+                    &mut self.rng,
+                )
             }
             QuestionKind::Disambiguation => {
                 let yes = disambiguation::target_confirmed(

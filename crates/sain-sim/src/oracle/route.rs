@@ -8,9 +8,9 @@
 
 use rand::Rng;
 
-use super::information::material_adjective;
 use super::phrasing::{capitalise, chance, metres_phrase, pick, pick_index};
 use super::route_plan::{InitialTurn, Landmark, RouteEvent, RoutePlan, Side};
+use super::words::{ValueKind, WordTables};
 
 /// A leg shorter than this is not spoken as a distance, metres.
 const MIN_SPOKEN_LEG_M: f64 = 0.5;
@@ -20,8 +20,14 @@ const VERBS: &[&str] = &["walk", "go", "head", "move"];
 const DIRECTIONS: &[&str] = &["straight", "forward", "straight ahead"];
 const ABOUT: &[&str] = &["about", "around", "roughly"];
 
-/// Puts a route plan into words. `category` names the target ("chair").
-pub(crate) fn phrase_route<R: Rng>(plan: &RoutePlan, category: &str, rng: &mut R) -> String {
+/// Puts a route plan into words. `category` names the target ("chair"); rooms and landmarks
+/// are named with the oracle's own `words` ("the lounge", "the navy couch").
+pub(crate) fn phrase_route<R: Rng>(
+    plan: &RoutePlan,
+    category: &str,
+    words: &WordTables,
+    rng: &mut R,
+) -> String {
     match plan {
         RoutePlan::NoPath => pick(
             rng,
@@ -41,18 +47,38 @@ pub(crate) fn phrase_route<R: Rng>(plan: &RoutePlan, category: &str, rng: &mut R
             events,
             described_m,
             reaches_goal,
-        } => phrase_steps(*initial, events, *described_m, *reaches_goal, category, rng),
+        } => {
+            let steps = RouteSteps {
+                initial: *initial,
+                events,
+                described_m: *described_m,
+                reaches_goal: *reaches_goal,
+            };
+            phrase_steps(&steps, category, words, rng)
+        }
     }
 }
 
-fn phrase_steps<R: Rng>(
+/// The parts of a [`RoutePlan::Route`] that the words follow.
+struct RouteSteps<'a> {
     initial: InitialTurn,
-    events: &[RouteEvent],
+    events: &'a [RouteEvent],
     described_m: f64,
     reaches_goal: bool,
+}
+
+fn phrase_steps<R: Rng>(
+    steps: &RouteSteps<'_>,
     category: &str,
+    words: &WordTables,
     rng: &mut R,
 ) -> String {
+    let RouteSteps {
+        initial,
+        events,
+        described_m,
+        reaches_goal,
+    } = *steps;
     // The paper's example wording for "turn around and go straight".
     if initial == InitialTurn::Around && events.is_empty() && !reaches_goal && chance(rng, 0.3) {
         return "Step forward along the direction after you turn around from your current view."
@@ -93,11 +119,11 @@ fn phrase_steps<R: Rng>(
                 landmark: Some(l), ..
             } if last_landmark != Some(l.id) => {
                 last_landmark = Some(l.id);
-                Some(landmark_phrase(l, by_colour))
+                Some(landmark_phrase(l, by_colour, words, rng))
             }
             _ => None,
         };
-        clauses.push(event_clause(event, leg_m, landmark, rng));
+        clauses.push(event_clause(event, leg_m, landmark, words, rng));
         previous_m = event.at_m();
     }
     let last_leg_m = (described_m - previous_m).max(0.0);
@@ -128,14 +154,20 @@ fn walk_clause<R: Rng>(leg_m: f64, rng: &mut R) -> String {
     format!("{verb} {direction} {about} {}", metres_phrase(leg_m))
 }
 
-/// "the green sofa" or "the wooden table".
-fn landmark_phrase(landmark: &Landmark, by_colour: bool) -> String {
+/// "the olive couch" or "the oak table", in the oracle's own words.
+fn landmark_phrase<R: Rng>(
+    landmark: &Landmark,
+    by_colour: bool,
+    words: &WordTables,
+    rng: &mut R,
+) -> String {
     let adjective = if by_colour {
-        landmark.colour.name()
+        words.word(ValueKind::Colour, landmark.colour.name(), rng)
     } else {
-        material_adjective(landmark.material)
+        words.word(ValueKind::Material, landmark.material.name(), rng)
     };
-    format!("the {adjective} {}", landmark.category.name())
+    let noun = words.word(ValueKind::Category, landmark.category.name(), rng);
+    format!("the {adjective} {noun}")
 }
 
 /// One event in words; `landmark` is the phrase naming the turn's landmark, if any.
@@ -143,6 +175,7 @@ fn event_clause<R: Rng>(
     event: &RouteEvent,
     leg_m: f64,
     landmark: Option<String>,
+    words: &WordTables,
     rng: &mut R,
 ) -> String {
     let spoken_leg = leg_m >= MIN_SPOKEN_LEG_M;
@@ -186,10 +219,11 @@ fn event_clause<R: Rng>(
             same_type_as_previous,
             ..
         } => {
+            let room_words = words.word(ValueKind::Room, room_type.name(), rng);
             let room = if *same_type_as_previous {
-                format!("the other {}", room_type.name())
+                format!("the other {room_words}")
             } else {
-                format!("the {}", room_type.name())
+                format!("the {room_words}")
             };
             if !spoken_leg {
                 return format!("{} {room}", pick(rng, &["enter", "go into", "walk into"]));
@@ -280,8 +314,27 @@ mod tests {
             f64::INFINITY,
         );
         (0..16)
-            .map(|seed| phrase_route(&plan, "chair", &mut ChaCha8Rng::seed_from_u64(seed)))
+            .map(|seed| {
+                phrase_route(
+                    &plan,
+                    "chair",
+                    default_words(),
+                    &mut ChaCha8Rng::seed_from_u64(seed),
+                )
+            })
             .collect()
+    }
+
+    fn default_words() -> &'static WordTables {
+        WordTables::of(crate::oracle::words::Phrasing::Default)
+    }
+
+    /// Whether `text` contains one of the default table's words for the value `name`.
+    fn names_value(text: &str, kind: ValueKind, name: &str) -> bool {
+        default_words()
+            .words_for(kind, name)
+            .iter()
+            .any(|w| text.contains(w))
     }
 
     fn has_word(text: &str, word: &str) -> bool {
@@ -364,11 +417,12 @@ mod tests {
     fn room_change_says_enter_the_kitchen() {
         let answers = route_answers(Pose2::new(v(2.0, 2.0), 0.0), &[v(2.0, 2.0), v(6.0, 2.0)]);
         for a in &answers {
-            assert!(a.contains("kitchen"), "{a}");
+            assert!(names_value(a, ValueKind::Room, RoomType::Kitchen.name()), "{a}");
             assert!(a.contains("enter") || a.contains("into"), "{a}");
             assert!(a.contains("chair"), "the path ends at the goal: {a}");
         }
-        let _ = RoomType::Kitchen;
+        // The oracle's own words: the room is not always called by its catalogue name.
+        assert!(answers.iter().any(|a| !a.contains("kitchen")), "{answers:?}");
     }
 
     #[test]
@@ -379,12 +433,20 @@ mod tests {
             &[v(4.5, 1.0), v(6.0, 1.0), v(6.0, 3.5)],
         );
         for a in &answers {
+            let (_, landmark) = a.split_once("near the ").unwrap_or_default();
             assert!(
-                a.contains("near the green sofa") || a.contains("near the wooden sofa"),
+                names_value(landmark, ValueKind::Colour, "green")
+                    || names_value(landmark, ValueKind::Material, "wood"),
                 "{a}"
             );
+            assert!(names_value(landmark, ValueKind::Category, "sofa"), "{a}");
             assert!(has_word(a, "left") && !has_word(a, "right"), "{a}");
         }
+        let canonical = answers
+            .iter()
+            .filter(|a| a.contains("green sofa") || a.contains("wooden sofa"))
+            .count();
+        assert!(canonical < answers.len(), "{answers:?}");
     }
 
     #[test]
@@ -395,7 +457,7 @@ mod tests {
             &[v(4.5, 1.0), v(6.0, 1.0), v(6.0, 2.6), v(4.6, 2.6)],
         );
         for a in &answers {
-            assert_eq!(a.matches("sofa").count(), 1, "{a}");
+            assert_eq!(a.matches("near the ").count(), 1, "{a}");
             assert!(has_word(a, "left"), "{a}");
         }
     }
