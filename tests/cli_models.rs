@@ -153,15 +153,16 @@ fn reply(body: &Value) -> Value {
     )
 }
 
-#[test]
-fn check_against_an_openai_compatible_server_passes() {
+/// A local OpenAI-compatible server answering every operation for the model `test-vlm`
+/// (404 otherwise): its port and the number of requests it answered. Bounded: at most
+/// `max_requests`, and it stops after 10 idle seconds.
+fn serve_openai(max_requests: usize) -> (u16, Arc<AtomicUsize>) {
     let server = tiny_http::Server::http("127.0.0.1:0").unwrap();
     let port = server.server_addr().to_ip().unwrap().port();
     let seen = Arc::new(AtomicUsize::new(0));
     let seen_by_server = Arc::clone(&seen);
-    let handle = std::thread::spawn(move || {
-        // Bounded: at most 64 requests, and it stops after 10 idle seconds.
-        for _ in 0..64 {
+    std::thread::spawn(move || {
+        for _ in 0..max_requests {
             let Ok(Some(mut request)) = server.recv_timeout(Duration::from_secs(10)) else {
                 break;
             };
@@ -183,6 +184,12 @@ fn check_against_an_openai_compatible_server_passes() {
             );
         }
     });
+    (port, seen)
+}
+
+#[test]
+fn check_against_an_openai_compatible_server_passes() {
+    let (port, seen) = serve_openai(64);
     let dir = tempfile::tempdir().unwrap();
     let url = format!("http://127.0.0.1:{port}/v1");
     let config = http_config(dir.path(), &url);
@@ -205,7 +212,6 @@ fn check_against_an_openai_compatible_server_passes() {
     let verify = t.lines().find(|l| l.starts_with("verify_region")).unwrap();
     assert!(verify.contains("accepted by the gate"), "{verify}");
     assert!(seen.load(Ordering::SeqCst) >= 11);
-    drop(handle);
 }
 
 #[test]
@@ -334,4 +340,137 @@ fn the_example_models_config_parses() {
     assert!(t.contains("[models.http.openai]"), "{t}");
     assert!(t.contains("vlm = \"http\""), "{t}");
     assert!(t.contains("base_url = \"http://127.0.0.1:8000/v1\""), "{t}");
+}
+
+/// The record a `sain run` wrote, without its wall time and model latencies (a replay
+/// measures its own).
+fn run_record(out: &Path) -> Value {
+    fn drop_times(value: &mut Value) {
+        match value {
+            Value::Object(map) => {
+                map.retain(|key, _| key != "wall_time_s" && !key.ends_with("latency_ms"));
+                map.values_mut().for_each(drop_times);
+            }
+            Value::Array(items) => items.iter_mut().for_each(drop_times),
+            _ => {}
+        }
+    }
+    let text = std::fs::read_to_string(out.join("episode.json")).unwrap();
+    let mut record: Value = serde_json::from_str(&text).unwrap();
+    drop_times(&mut record);
+    record
+}
+
+#[test]
+fn a_run_recorded_against_a_server_replays_offline_to_the_same_record() {
+    let (port, seen) = serve_openai(5000);
+    let dir = tempfile::tempdir().unwrap();
+    let (live, offline) = (dir.path().join("live"), dir.path().join("offline"));
+    std::fs::create_dir_all(&live).unwrap();
+    std::fs::create_dir_all(&offline).unwrap();
+    let short = "\n[world]\nmax_steps = 80\n";
+    let live_config = http_config(&live, &format!("http://127.0.0.1:{port}/v1"));
+    std::fs::write(
+        &live_config,
+        std::fs::read_to_string(&live_config).unwrap() + short,
+    )
+    .unwrap();
+    let tape = dir.path().join("tape");
+    let tape_arg = tape.to_str().unwrap();
+    let run = |config: &str, flag: &str, out: &Path| {
+        sain(&[
+            "--config",
+            config,
+            "run",
+            "--index",
+            "2",
+            flag,
+            tape_arg,
+            "--out",
+            out.join("run").to_str().unwrap(),
+        ])
+    };
+
+    let out = run(&live_config, "--record-models", &live);
+    let t = text(&out);
+    assert!(out.status.success(), "{t}");
+    assert!(t.contains("distinct model request(s) in"), "{t}");
+    let sent = seen.load(Ordering::SeqCst);
+    assert!(sent > 0);
+    let recorded = run_record(&live.join("run"));
+    assert!(recorded["model_calls"].as_u64() > Some(0), "{recorded}");
+
+    // Nothing listens where the replay's config points.
+    let closed = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    let closed_url = format!(
+        "http://127.0.0.1:{}/v1",
+        closed.local_addr().unwrap().port()
+    );
+    drop(closed);
+    let offline_config = http_config(&offline, &closed_url);
+    std::fs::write(
+        &offline_config,
+        std::fs::read_to_string(&offline_config).unwrap() + short,
+    )
+    .unwrap();
+    let out = run(&offline_config, "--replay-models", &offline);
+    assert!(out.status.success(), "{}", text(&out));
+    assert_eq!(seen.load(Ordering::SeqCst), sent, "the replay sent nothing");
+    assert_eq!(run_record(&offline.join("run")), recorded);
+
+    // Another episode asks what the tape does not hold: the run ends, its record kept, with
+    // an error that says so.
+    let other = offline.join("other");
+    let out = sain(&[
+        "--config",
+        &offline_config,
+        "run",
+        "--index",
+        "3",
+        "--replay-models",
+        tape_arg,
+        "--out",
+        other.to_str().unwrap(),
+    ]);
+    let t = text(&out);
+    assert!(!out.status.success(), "{t}");
+    assert!(t.contains("not in") && t.contains("--record-models"), "{t}");
+    assert!(other.join("episode.json").exists(), "the record is kept");
+}
+
+#[test]
+fn tape_flags_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let tape = dir.path().join("tape");
+    let out_dir = dir.path().join("run");
+    let (t, o) = (tape.to_str().unwrap(), out_dir.to_str().unwrap());
+
+    // The built-in models send nothing to record.
+    let out = sain(&["run", "--record-models", t, "--out", o]);
+    assert!(!out.status.success());
+    assert!(text(&out).contains("nothing to record"), "{}", text(&out));
+
+    // A replay needs a recorded folder.
+    let config = http_config(dir.path(), "http://127.0.0.1:9/v1");
+    let out = sain(&["--config", &config, "run", "--replay-models", t, "--out", o]);
+    assert!(!out.status.success());
+    let msg = text(&out);
+    assert!(
+        msg.contains("--replay-models") && msg.contains("tape"),
+        "{msg}"
+    );
+
+    let out = sain(&[
+        "eval",
+        "--variants",
+        "fbe",
+        "--record-models",
+        t,
+        "--replay-models",
+        t,
+        "--out",
+        o,
+    ]);
+    assert!(!out.status.success());
+    assert!(text(&out).contains("cannot be used with"), "{}", text(&out));
 }

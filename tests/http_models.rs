@@ -18,8 +18,9 @@ use sain_eval::agent_run::{run_agent_with, AgentRunner, RunOptions};
 use sain_eval::batch::{run_batch, BatchSpec};
 use sain_eval::metrics::SuccessConfig;
 use sain_eval::model_set::{ModelSource, ModelsConfig};
-use sain_eval::records::{read_records, RecordWriter};
+use sain_eval::records::{read_records, EpisodeRecord, RecordWriter};
 use sain_eval::shard::work_items;
+use sain_models::http::ModelTape;
 use sain_models::Operation;
 use sain_sim::world::WorldConfig;
 
@@ -412,4 +413,137 @@ fn sain_eval_refuses_an_unreachable_backend_before_claiming_records() {
         "{message}"
     );
     assert!(!out.join("records.jsonl").exists(), "no record was claimed");
+}
+
+/// Runs SAIN-D on `eps` with `source` (one job) and returns the records without timings.
+fn records_of(source: ModelSource, eps: &[sain_sim::episode::Episode]) -> Vec<EpisodeRecord> {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("records.jsonl");
+    let writer = RecordWriter::append_to(&path).unwrap();
+    let variants = vec!["sain-d".to_string()];
+    let items = work_items(1, eps.len());
+    let spec = BatchSpec {
+        episodes: eps,
+        variants: &variants,
+        items: &items,
+        jobs: 1,
+        success: SuccessConfig::default(),
+    };
+    let runner = AgentRunner::new(world(), AgentConfig::default(), source);
+    run_batch(&runner, &spec, &writer, &|| 0, &|_| {}).unwrap();
+    let mut records: Vec<EpisodeRecord> = read_records(&path)
+        .unwrap()
+        .records
+        .iter()
+        .map(EpisodeRecord::without_timings)
+        .collect();
+    records.sort_by_key(EpisodeRecord::key);
+    records
+}
+
+/// A base URL where nothing listens.
+fn closed_port_base() -> String {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+    format!("http://127.0.0.1:{}", listener.local_addr().unwrap().port())
+}
+
+#[test]
+fn a_replayed_run_gives_the_recorded_records_with_no_server() {
+    let (base, requests) = serve(Faults::Some);
+    let tape_dir = tempfile::tempdir().unwrap();
+    let eps = episodes(2);
+    let recorder = ModelTape::record(tape_dir.path()).unwrap();
+    let source = ModelSource::new(&models_config(&base, 1.0, 0))
+        .unwrap()
+        .with_tape(&recorder);
+    let recorded = records_of(source, &eps);
+    let sent = requests.load(Ordering::SeqCst);
+    assert!(sent > 0 && !recorder.is_empty(), "{sent} requests");
+    let cost = recorded[0].model_cost.total();
+    assert!(
+        cost.retries > 0,
+        "the faults were met while recording: {cost:?}"
+    );
+
+    // Nothing listens at the replay's URLs, and none is needed.
+    let player = ModelTape::replay(tape_dir.path()).unwrap();
+    let offline = ModelSource::new(&models_config(&closed_port_base(), 1.0, 0))
+        .unwrap()
+        .with_tape(&player);
+    offline.reach().unwrap();
+    let replayed = records_of(offline, &eps);
+    assert_eq!(player.misses(), 0, "first miss: {:?}", player.first_miss());
+    assert_eq!(replayed, recorded);
+    assert_eq!(
+        requests.load(Ordering::SeqCst),
+        sent,
+        "the replay sent nothing"
+    );
+
+    // A run that asks other questions (another model name is another request) is not
+    // answered from the tape, and says so.
+    let mut other = models_config(&closed_port_base(), 1.0, 0);
+    if let Some(openai) = other.http.openai.as_mut() {
+        openai.model = "another-model".into();
+    }
+    let player = ModelTape::replay(tape_dir.path()).unwrap();
+    let source = ModelSource::new(&other).unwrap().with_tape(&player);
+    let differing = records_of(source, &eps[..1]);
+    assert!(player.misses() > 0);
+    assert!(differing[0].model_cost.total().failures > 0);
+}
+
+/// The committed cassette: one episode with every trait on HTTP, recorded against the test
+/// server above (faults included), and the record it gave.
+const CASSETTE_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/cassettes/http-episode");
+
+/// Re-records the committed cassette (run with `SAIN_RECORD_CASSETTE=1`).
+fn record_cassette(dir: &std::path::Path, eps: &[sain_sim::episode::Episode]) {
+    let _ = std::fs::remove_dir_all(dir);
+    let (base, _) = serve(Faults::Some);
+    let recorder = ModelTape::record(&dir.join("tape")).unwrap();
+    let source = ModelSource::new(&models_config(&base, 1.0, 0))
+        .unwrap()
+        .with_tape(&recorder);
+    let records = records_of(source, eps);
+    let text = serde_json::to_string_pretty(&records).unwrap();
+    std::fs::write(dir.join("expected_records.json"), text + "\n").unwrap();
+}
+
+#[test]
+fn the_committed_cassette_replays_a_whole_http_episode_offline() {
+    let dir = std::path::Path::new(CASSETTE_DIR);
+    let eps = episodes(1);
+    if std::env::var_os("SAIN_RECORD_CASSETTE").is_some() {
+        record_cassette(dir, &eps);
+    }
+    let hint = "the requests or the agent changed since the cassette was recorded; if that is \
+                intended, re-record it: SAIN_RECORD_CASSETTE=1 cargo test --test http_models \
+                the_committed_cassette";
+    let player = ModelTape::replay(&dir.join("tape")).unwrap();
+    let offline = ModelSource::new(&models_config(&closed_port_base(), 1.0, 0))
+        .unwrap()
+        .with_tape(&player);
+    let records = records_of(offline, &eps);
+    assert_eq!(
+        player.misses(),
+        0,
+        "first request not in the cassette: {:?}; {hint}",
+        player.first_miss()
+    );
+    let expected: Vec<EpisodeRecord> =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("expected_records.json")).unwrap())
+            .unwrap();
+    assert_eq!(records, expected, "{hint}");
+    // Every trait went over the (taped) wire.
+    let cost = &records[0].model_cost;
+    for op in [
+        Operation::Detect,
+        Operation::Segment,
+        Operation::ImageTextScore,
+        Operation::VerifyRegion,
+        Operation::LabelRoom,
+    ] {
+        assert!(cost.of(op).calls > 0, "{op} never called");
+    }
 }

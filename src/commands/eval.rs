@@ -99,6 +99,9 @@ pub struct RunArgs {
     /// Run only shard k of n (1-based, e.g. 2/4) of the (variant, episode) work.
     #[arg(long, value_name = "K/N")]
     pub shard: Option<Shard>,
+    /// Record or replay the model requests.
+    #[command(flatten)]
+    pub tape: super::model_tape::ModelTapeArgs,
 }
 
 /// Arguments of `sain eval merge`.
@@ -255,6 +258,7 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
     }
     // Every configured model server is reached once before any record is claimed.
     let models = ModelSource::new(&config.models).context("cannot build the model backends")?;
+    let (models, tape) = args.tape.apply(models)?;
     let agent_variants = variants.iter().any(|v| v != EXPERT_VARIANT);
     if agent_variants {
         for server in models.reach()? {
@@ -334,7 +338,7 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
         if ran > 0 { elapsed_s / ran as f64 } else { 0.0 },
         out.display()
     );
-    Ok(())
+    super::model_tape::finish(tape.as_ref())
 }
 
 fn generate_set(set: EvalSet) -> Result<Vec<Episode>> {

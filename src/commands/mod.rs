@@ -6,6 +6,7 @@ pub mod episodes;
 pub mod eval;
 pub mod frames;
 pub mod maps;
+pub mod model_tape;
 pub mod models;
 pub mod perception;
 pub mod play;

@@ -67,6 +67,9 @@ pub struct RunArgs {
     /// Also write every step's trace to trace.jsonl.
     #[arg(long)]
     pub trace: bool,
+    /// Record or replay the model requests.
+    #[command(flatten)]
+    pub tape: super::model_tape::ModelTapeArgs,
 }
 
 /// The short help of `--variant`: the preset names.
@@ -140,6 +143,7 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
     // server that is down fails at once.
     let agent_config = apply_preset(&args.variant, &config.agent)?;
     let source = ModelSource::new(&config.models).context("cannot build the model backends")?;
+    let (source, tape) = args.tape.apply(source)?;
     source.reach()?;
     let preset = find_preset(&args.variant).context("variant vanished from the presets")?;
     let episode = choose_episode(args, config)?;
@@ -206,7 +210,7 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
         write_traces(&trace_path, &run)?;
         outln!("  {} ({} steps)", trace_path.display(), run.traces.len());
     }
-    Ok(())
+    super::model_tape::finish(tape.as_ref())
 }
 
 /// The episode asked for: from the file, or from the generated set.

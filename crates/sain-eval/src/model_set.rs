@@ -34,7 +34,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use sain_models::guard::GuardConfigError;
-use sain_models::http::{HttpBackendsConfig, HttpError, OpenAiBackend, ServedDetectors};
+use sain_models::http::{HttpBackendsConfig, HttpError, ModelTape, OpenAiBackend, ServedDetectors};
 use sain_models::{
     BuiltinLanguage, CandidateDescription, CandidateJudgment, CostMeter, Counted, DescribeRequest,
     DetectionRequest, Detections, FrameRef, GuardConfig, Guarded, ImageTextScore,
@@ -428,6 +428,20 @@ impl ModelSource {
     /// The settings.
     pub fn config(&self) -> &ModelsConfig {
         &self.config
+    }
+
+    /// This source's HTTP clients recording every request to `tape`, or answering every
+    /// request from it with no server (see [`sain_models::http::tape`]). Built-in backends
+    /// are not taped: they are deterministic already.
+    pub fn with_tape(mut self, tape: &ModelTape) -> Self {
+        self.openai = self.openai.map(|o| o.with_tape(tape.clone()));
+        self.detectors = self.detectors.map(|d| d.with_tape(tape));
+        self
+    }
+
+    /// True when some trait is served over HTTP (so a tape has something to record).
+    pub fn uses_http(&self) -> bool {
+        self.openai.is_some() || self.detectors.is_some()
     }
 
     fn traits_of_openai(&self) -> Vec<ModelTrait> {

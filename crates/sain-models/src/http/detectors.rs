@@ -247,6 +247,18 @@ impl ServedDetectors {
         })
     }
 
+    /// These clients recording to, or replaying from, `tape`.
+    pub fn with_tape(mut self, tape: &super::tape::ModelTape) -> Self {
+        for client in [
+            &mut self.grounding_dino,
+            &mut self.mobile_sam,
+            &mut self.blip2itm,
+        ] {
+            *client = client.take().map(|c| c.with_tape(tape.clone()));
+        }
+        self
+    }
+
     /// The configured servers with their names ("GroundingDINO", "MobileSAM", "BLIP-2 ITM").
     pub fn servers(&self) -> Vec<(&'static str, &JsonClient)> {
         [

@@ -4,6 +4,7 @@
 //! log-probabilities, an answer that cannot be parsed) is one variant here, so a caller
 //! can treat it as "unknown" and go on. No variant carries the API key.
 
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::error::ModelError;
@@ -12,7 +13,8 @@ use crate::error::ModelError;
 pub const ERROR_EXCERPT_MAX_BYTES: usize = 300;
 
 /// What went wrong talking to a model server.
-#[derive(Debug, Clone, Error, PartialEq)]
+#[derive(Debug, Clone, Error, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", content = "detail", rename_all = "snake_case")]
 pub enum HttpError {
     /// Nothing answered at the address (connection refused, host not found, reset).
     #[error("server at {url} is unreachable: {reason}")]
@@ -73,6 +75,20 @@ pub enum HttpError {
     /// An input (image, mask) could not be encoded for the wire.
     #[error("could not encode request: {0}")]
     Encode(String),
+    /// Record: the model tape could not be written.
+    #[error("cannot record to the model tape: {0}")]
+    Tape(String),
+    /// Replay: the model tape holds no answer to this request (the run being replayed never
+    /// sent it, or a prompt or setting changed since it was recorded).
+    #[error("model tape {dir} holds no answer to the request to {path} (key {key}); record it again with --record-models")]
+    NotInTape {
+        /// The tape folder.
+        dir: String,
+        /// The URL path of the request.
+        path: String,
+        /// The request's content address.
+        key: String,
+    },
 }
 
 impl HttpError {
@@ -136,7 +152,11 @@ impl From<HttpError> for ModelError {
                 what: reason,
                 text: text_excerpt,
             },
-            other @ (HttpError::InvalidConfig(_)
+            other @ HttpError::NotInTape { .. } => ModelError::Unreachable {
+                detail: other.to_string(),
+            },
+            other @ (HttpError::Tape(_)
+            | HttpError::InvalidConfig(_)
             | HttpError::MissingApiKey { .. }
             | HttpError::Encode(_)) => ModelError::InvalidInput {
                 detail: other.to_string(),

@@ -12,6 +12,8 @@
 //!   [`image_encoding`]: PNG/JPEG, data URLs, and the marked region.
 //! - [`detectors`]: the VLFM wire format and [`detectors::ServedDetectors`].
 //! - [`config`]: one serde/TOML configuration for all of them.
+//! - [`tape`]: record every request and answer to a folder, and replay a run from it
+//!   offline with no server.
 //!
 //! Every failure (server down, slow, HTTP error, malformed JSON, no log-probabilities,
 //! unparseable answer) is an [`HttpError`], converted to [`crate::ModelError`] at the trait
@@ -32,6 +34,7 @@ pub mod openai;
 pub mod openai_backend;
 pub mod prompts;
 pub mod semaphore;
+pub mod tape;
 pub mod transport;
 
 pub use config::{HttpBackends, HttpBackendsConfig};
@@ -39,6 +42,7 @@ pub use detectors::{DetectorServersConfig, ServedDetectors};
 pub use error::HttpError;
 pub use openai::{JsonMode, OpenAiClient, OpenAiConfig};
 pub use openai_backend::OpenAiBackend;
+pub use tape::{ModelTape, TapeError, TapeMode};
 pub use transport::{JsonClient, JsonReply, TransportConfig};
 
 #[cfg(test)]

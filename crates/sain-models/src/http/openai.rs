@@ -424,6 +424,12 @@ impl OpenAiClient {
         &self.http
     }
 
+    /// This client recording to, or replaying from, `tape`.
+    pub fn with_tape(mut self, tape: super::tape::ModelTape) -> Self {
+        self.http = self.http.with_tape(tape);
+        self
+    }
+
     /// Sends one chat completion and parses it.
     pub fn chat(
         &self,

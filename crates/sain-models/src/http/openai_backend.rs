@@ -48,6 +48,12 @@ impl OpenAiBackend {
         self
     }
 
+    /// This backend recording to, or replaying from, `tape`.
+    pub fn with_tape(mut self, tape: crate::http::tape::ModelTape) -> Self {
+        self.client = self.client.with_tape(tape);
+        self
+    }
+
     /// The chat client.
     pub fn client(&self) -> &OpenAiClient {
         &self.client

@@ -26,6 +26,7 @@ use super::backoff::BackoffConfig;
 use super::cache::{request_key, ResponseCache};
 use super::error::{excerpt, HttpError};
 use super::semaphore::Semaphore;
+use super::tape::{ModelTape, TapeMode, TapedOutcome};
 
 /// Settings shared by every HTTP client of the crate (the server address is separate).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -171,6 +172,7 @@ pub struct JsonClient {
     cache: ResponseCache,
     rng: Arc<Mutex<ChaCha8Rng>>,
     stats: Arc<Mutex<TransportStats>>,
+    tape: Option<ModelTape>,
 }
 
 impl fmt::Debug for JsonClient {
@@ -179,6 +181,7 @@ impl fmt::Debug for JsonClient {
             .field("base_url", &self.base_url)
             .field("config", &self.config)
             .field("api_key", &self.api_key)
+            .field("tape", &self.tape)
             .finish_non_exhaustive()
     }
 }
@@ -306,7 +309,20 @@ impl JsonClient {
             cache: ResponseCache::new(config.cache_capacity),
             rng: Arc::new(Mutex::new(ChaCha8Rng::seed_from_u64(config.retry_seed))),
             stats: Arc::new(Mutex::new(TransportStats::default())),
+            tape: None,
         })
+    }
+
+    /// This client recording to, or replaying from, `tape` (see [`super::tape`]). Replay
+    /// sends nothing: every request is answered from the tape, after the cache.
+    pub fn with_tape(mut self, tape: ModelTape) -> Self {
+        self.tape = Some(tape);
+        self
+    }
+
+    /// The tape in use, if any.
+    pub fn tape(&self) -> Option<&ModelTape> {
+        self.tape.as_ref()
     }
 
     /// The server's base URL (no trailing slash).
@@ -361,6 +377,66 @@ impl JsonClient {
                 cached: true,
             });
         }
+        let (outcome, attempts, latency) = match &self.tape {
+            Some(tape) if tape.mode() == TapeMode::Replay => {
+                let replayed = tape.answer("POST", &url, body).inspect_err(|_| {
+                    self.count(|s| s.failures += 1);
+                })?;
+                let latency = replayed.latency();
+                match replayed {
+                    TapedOutcome::Answer { body, attempts, .. } => (Ok(body), attempts, latency),
+                    TapedOutcome::Error {
+                        error, attempts, ..
+                    } => (Err(error), attempts, latency),
+                }
+            }
+            _ => {
+                let (outcome, attempts) = self.send_with_retries(&url, body)?;
+                let latency = started.elapsed();
+                if let Some(tape) = &self.tape {
+                    let taped = match &outcome {
+                        Ok(value) => TapedOutcome::Answer {
+                            body: value.clone(),
+                            latency_ms: latency.as_secs_f64() * 1_000.0,
+                            attempts,
+                        },
+                        Err(error) => TapedOutcome::Error {
+                            error: error.clone(),
+                            latency_ms: latency.as_secs_f64() * 1_000.0,
+                            attempts,
+                        },
+                    };
+                    tape.store("POST", &url, body, taped)
+                        .map_err(|e| HttpError::Tape(e.to_string()))?;
+                }
+                (outcome, attempts, latency)
+            }
+        };
+        match outcome {
+            Ok(value) => {
+                if let Some(key) = key {
+                    self.cache.insert(key, value.clone());
+                }
+                Ok(JsonReply {
+                    body: value,
+                    latency,
+                    attempts,
+                    cached: false,
+                })
+            }
+            Err(error) => {
+                self.count(|s| s.failures += 1);
+                Err(error)
+            }
+        }
+    }
+
+    /// Sends `body` to `url` with the retries; returns the last outcome and the tries made.
+    fn send_with_retries(
+        &self,
+        url: &str,
+        body: &Value,
+    ) -> Result<(Result<Value, HttpError>, u32), HttpError> {
         let bytes = serde_json::to_vec(body).map_err(|e| HttpError::Encode(e.to_string()))?;
         let mut attempts = 0u32;
         let outcome = loop {
@@ -368,7 +444,7 @@ impl JsonClient {
             let result = {
                 let _permit = self.semaphore.acquire();
                 self.count(|s| s.attempts += 1);
-                self.attempt(&url, &bytes)
+                self.attempt(url, &bytes)
             };
             match result {
                 Ok(value) => break Ok(value),
@@ -390,23 +466,7 @@ impl JsonClient {
                 Err((error, _)) => break Err(error),
             }
         };
-        match outcome {
-            Ok(value) => {
-                if let Some(key) = key {
-                    self.cache.insert(key, value.clone());
-                }
-                Ok(JsonReply {
-                    body: value,
-                    latency: started.elapsed(),
-                    attempts,
-                    cached: false,
-                })
-            }
-            Err(error) => {
-                self.count(|s| s.failures += 1);
-                Err(error)
-            }
-        }
+        Ok((outcome, attempts))
     }
 
     /// Reaches the server once (a GET of the base URL, no retries, no API key): any HTTP
@@ -417,7 +477,15 @@ impl JsonClient {
     }
 
     /// [`Self::reach`] for another URL served by the same settings.
+    /// A client replaying a tape reaches nothing and always succeeds.
     pub fn reach_url(&self, url: &str) -> Result<(), HttpError> {
+        if self
+            .tape
+            .as_ref()
+            .is_some_and(|t| t.mode() == TapeMode::Replay)
+        {
+            return Ok(());
+        }
         let _permit = self.semaphore.acquire();
         match self.agent.get(url).call() {
             Ok(_) => Ok(()),

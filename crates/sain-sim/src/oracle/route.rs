@@ -417,12 +417,18 @@ mod tests {
     fn room_change_says_enter_the_kitchen() {
         let answers = route_answers(Pose2::new(v(2.0, 2.0), 0.0), &[v(2.0, 2.0), v(6.0, 2.0)]);
         for a in &answers {
-            assert!(names_value(a, ValueKind::Room, RoomType::Kitchen.name()), "{a}");
+            assert!(
+                names_value(a, ValueKind::Room, RoomType::Kitchen.name()),
+                "{a}"
+            );
             assert!(a.contains("enter") || a.contains("into"), "{a}");
             assert!(a.contains("chair"), "the path ends at the goal: {a}");
         }
         // The oracle's own words: the room is not always called by its catalogue name.
-        assert!(answers.iter().any(|a| !a.contains("kitchen")), "{answers:?}");
+        assert!(
+            answers.iter().any(|a| !a.contains("kitchen")),
+            "{answers:?}"
+        );
     }
 
     #[test]
