@@ -33,6 +33,8 @@ enum Faults {
     Some,
     /// Every request answers HTTP 500.
     Always500,
+    /// No faults, and answers that depend on the request alone (not on its arrival order).
+    None,
 }
 
 const WIDTH_PX: u32 = 160;
@@ -236,6 +238,8 @@ fn serve(faults: Faults) -> (String, Arc<AtomicU64>) {
     std::thread::spawn(move || {
         for mut request in server.incoming_requests() {
             let n = counter.fetch_add(1, Ordering::SeqCst);
+            // Request number 1 meets none of the faults or order-dependent answers.
+            let n = if matches!(faults, Faults::None) { 1 } else { n };
             std::thread::spawn(move || {
                 let mut text = String::new();
                 let _ = std::io::Read::read_to_string(request.as_reader(), &mut text);
@@ -417,6 +421,15 @@ fn sain_eval_refuses_an_unreachable_backend_before_claiming_records() {
 
 /// Runs SAIN-D on `eps` with `source` (one job) and returns the records without timings.
 fn records_of(source: ModelSource, eps: &[sain_sim::episode::Episode]) -> Vec<EpisodeRecord> {
+    records_with_jobs(source, eps, 1)
+}
+
+/// Runs SAIN-D on `eps` with `source` and `jobs` workers; the records without timings.
+fn records_with_jobs(
+    source: ModelSource,
+    eps: &[sain_sim::episode::Episode],
+    jobs: usize,
+) -> Vec<EpisodeRecord> {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("records.jsonl");
     let writer = RecordWriter::append_to(&path).unwrap();
@@ -426,7 +439,7 @@ fn records_of(source: ModelSource, eps: &[sain_sim::episode::Episode]) -> Vec<Ep
         episodes: eps,
         variants: &variants,
         items: &items,
-        jobs: 1,
+        jobs,
         success: SuccessConfig::default(),
     };
     let runner = AgentRunner::new(world(), AgentConfig::default(), source);
@@ -439,6 +452,29 @@ fn records_of(source: ModelSource, eps: &[sain_sim::episode::Episode]) -> Vec<Ep
         .collect();
     records.sort_by_key(EpisodeRecord::key);
     records
+}
+
+#[test]
+fn two_jobs_give_the_records_of_one_against_a_deterministic_server() {
+    let (base, requests) = serve(Faults::None);
+    let mut config = models_config(&base, 1.0, 0);
+    // Generous time-outs: a loaded test machine must not turn into a fault.
+    for transport in [
+        config.http.openai.as_mut().map(|o| &mut o.transport),
+        config.http.detectors.as_mut().map(|d| &mut d.transport),
+    ]
+    .into_iter()
+    .flatten()
+    {
+        transport.total_timeout_ms = 30_000;
+    }
+    let eps = episodes(3);
+    let one = records_with_jobs(ModelSource::new(&config).unwrap(), &eps, 1);
+    let sent_by_one = requests.load(Ordering::SeqCst);
+    let two = records_with_jobs(ModelSource::new(&config).unwrap(), &eps, 2);
+    assert!(sent_by_one > 0 && requests.load(Ordering::SeqCst) > sent_by_one);
+    assert_eq!(one.len(), 3);
+    assert_eq!(one, two);
 }
 
 /// A base URL where nothing listens.
