@@ -1,6 +1,8 @@
 //! Helpers shared by the end-to-end tests of the `sain` binary (each test file uses some).
 #![allow(dead_code)]
 
+pub mod model_servers;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
