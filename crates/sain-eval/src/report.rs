@@ -301,6 +301,38 @@ impl Report {
         out
     }
 
+    /// The model-cost table: per episode, calls, failures, retries, fallbacks and tokens in
+    /// and out, and the mean latency per call; `None` when no row recorded any call.
+    pub fn cost_table_markdown(&self) -> Option<String> {
+        if self.rows.iter().all(|r| r.model_cost.is_empty()) {
+            return None;
+        }
+        let mut out = String::new();
+        let _ = writeln!(
+            out,
+            "| Method | Calls / ep | Failures / ep | Retries / ep | Fallbacks / ep | Tokens in / ep | Tokens out / ep | Latency ms / call |"
+        );
+        let _ = writeln!(out, "|---|---:|---:|---:|---:|---:|---:|---:|");
+        for r in &self.rows {
+            let cost = r.model_cost.total();
+            let episodes = r.metrics.episodes.max(1) as f64;
+            let per_episode = |n: u64| format!("{:.1}", n as f64 / episodes);
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} | {} | {} | {} | {} | {:.2} |",
+                r.label,
+                per_episode(cost.calls),
+                per_episode(cost.failures),
+                per_episode(cost.retries),
+                per_episode(cost.fallbacks),
+                per_episode(cost.prompt_tokens),
+                per_episode(cost.completion_tokens),
+                cost.mean_latency_ms()
+            );
+        }
+        Some(out)
+    }
+
     /// The whole report as Markdown.
     pub fn markdown(&self) -> String {
         let mut out = String::new();
@@ -344,8 +376,16 @@ impl Report {
         }
         let _ = writeln!(
             out,
-            "Failure kinds, first match wins: ST = STOP with 0.25 <= NE < 1.0 m; WD = came within 3 m at some step; Ambig = STOP, never within 3 m; Expl = never within 3 m, no STOP."
+            "Failure kinds, first match wins: ST = STOP with 0.25 <= NE < 1.0 m; WD = came within 3 m at some step; Ambig = STOP, never within 3 m; Expl = never within 3 m, no STOP.\n"
         );
+        if let Some(table) = self.cost_table_markdown() {
+            let _ = writeln!(out, "## Model cost (per episode)\n");
+            let _ = writeln!(out, "{table}");
+            let _ = writeln!(
+                out,
+                "Failures are calls that gave no usable result (the operation's fallback was used); retries are answers asked for again after a malformed or out-of-range reply; tokens as the servers reported them (0 for the built-in models); latency per call includes the retries."
+            );
+        }
         out
     }
 
@@ -543,6 +583,53 @@ mod tests {
         let cells = |line: &str| line.matches('|').count();
         let lines: Vec<&str> = table.lines().collect();
         assert!(lines.iter().all(|l| cells(l) == cells(lines[0])));
+    }
+
+    #[test]
+    fn the_cost_table_shows_model_cost_per_episode_when_there_is_any() {
+        let mut records = variant_records("sain-d", 2, 1, 1);
+        records.extend(variant_records("fbe", 2, 0, 0));
+        for (i, r) in records.iter_mut().take(2).enumerate() {
+            r.model_cost.per_operation.insert(
+                sain_models::Operation::VerifyRegion,
+                sain_models::OperationCost {
+                    calls: 10 + i as u64 * 10,
+                    failures: 1,
+                    retries: 3,
+                    fallbacks: 1,
+                    calls_with_tokens: 10,
+                    prompt_tokens: 1000,
+                    completion_tokens: 40,
+                    total_latency_ms: 300.0,
+                    max_latency_ms: 50.0,
+                },
+            );
+        }
+        let report = build_report(
+            &records,
+            &variants(&["sain-d", "fbe"]),
+            &ids(2),
+            Some(Preset::Main),
+            &ReportOptions::default(),
+        );
+        let table = report.cost_table_markdown().unwrap();
+        // 30 calls in 2 episodes, 600 ms over 30 calls.
+        assert!(
+            table.contains("| SAIN-D | 15.0 | 1.0 | 3.0 | 1.0 | 1000.0 | 40.0 | 20.00 |"),
+            "{table}"
+        );
+        assert!(table.contains("| FBE | 0.0 |"), "{table}");
+        assert!(report.markdown().contains("## Model cost (per episode)"));
+
+        let without = build_report(
+            &variant_records("fbe", 2, 0, 0),
+            &variants(&["fbe"]),
+            &ids(2),
+            Some(Preset::Main),
+            &ReportOptions::default(),
+        );
+        assert!(without.cost_table_markdown().is_none());
+        assert!(!without.markdown().contains("Model cost"));
     }
 
     #[test]
