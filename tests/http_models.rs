@@ -173,14 +173,7 @@ fn records_with_jobs(
     };
     let runner = AgentRunner::new(world(), AgentConfig::default(), source);
     run_batch(&runner, &spec, &writer, &|| 0, &|_| {}).unwrap();
-    let mut records: Vec<EpisodeRecord> = read_records(&path)
-        .unwrap()
-        .records
-        .iter()
-        .map(EpisodeRecord::without_timings)
-        .collect();
-    records.sort_by_key(EpisodeRecord::key);
-    records
+    common::results(dir.path())
 }
 
 #[test]

@@ -68,8 +68,8 @@ pub struct RunArgs {
     /// Comma-separated variants instead of the preset's (the preset still sets the layout).
     /// Agent variants: fbe, vlfm, sain-d0, sain-d1, sain-d, info-only, info-route,
     /// info-disamb, balanced, no-similarity-verifier, no-room, no-route, no-history,
-    /// no-vqa-filter; and `expert`, a ground-truth shortest-path reference (an upper bound,
-    /// not an agent).
+    /// no-vqa-filter, sain-d-paper (SAIN-D with the matcher's route choice alone); and
+    /// `expert`, a ground-truth shortest-path reference (an upper bound, not an agent).
     #[arg(long, value_delimiter = ',')]
     pub variants: Vec<String>,
     /// Episode file (.jsonl or .jsonl.gz) instead of a built-in set.

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 /// The agent variants the tables use, in no particular order.
-pub const AGENT_VARIANTS: [&str; 14] = [
+pub const AGENT_VARIANTS: [&str; 15] = [
     "fbe",
     "vlfm",
     "sain-d0",
@@ -26,6 +26,7 @@ pub const AGENT_VARIANTS: [&str; 14] = [
     "no-route",
     "no-history",
     "no-vqa-filter",
+    "sain-d-paper",
 ];
 
 /// The no-dialogue SAIN variant: the MSP baseline of every SAIN variant.
@@ -135,25 +136,10 @@ impl FromStr for Preset {
 /// budget and failure tables SAIN-D0 is labelled "No Dialogue" as in the paper. Unknown names
 /// are returned unchanged.
 pub fn variant_label(variant: &str, preset: Option<Preset>) -> String {
-    let budget_table = preset.is_some_and(Preset::shows_budget);
     let label = match variant {
-        "fbe" => "FBE",
-        "vlfm" => "VLFM",
-        "sain-d0" if budget_table => "No Dialogue",
-        "sain-d0" => "SAIN-D0",
-        "sain-d1" => "SAIN-D1",
-        "sain-d" => "SAIN-D",
-        "info-only" => "Info Only",
-        "info-route" => "Info+Route",
-        "info-disamb" => "Info+Disamb",
-        "balanced" => "Balanced",
-        "no-similarity-verifier" => "w/o Similarity Verifier",
-        "no-room" => "w/o Room Bonus",
-        "no-route" => "w/o Route Bonus",
-        "no-history" => "w/o History Bonus",
-        "no-vqa-filter" => "w/o VQA Filter",
+        "sain-d0" if preset.is_some_and(Preset::shows_budget) => "No Dialogue",
         "expert" => "Expert (shortest path, upper bound)",
-        other => other,
+        other => sain_core::agent::find_preset(other).map_or(other, |p| p.label),
     };
     label.to_string()
 }
@@ -189,6 +175,25 @@ mod tests {
         }
         let err = "tables".parse::<Preset>().unwrap_err();
         assert!(err.to_string().contains("tables"));
+    }
+
+    #[test]
+    fn every_agent_variant_is_an_agent_preset_and_every_preset_is_a_variant() {
+        for v in AGENT_VARIANTS {
+            assert!(sain_core::agent::preset_config(v).is_ok(), "{v}");
+        }
+        for p in sain_core::agent::PRESETS {
+            assert!(AGENT_VARIANTS.contains(&p.name), "{}", p.name);
+        }
+        assert_eq!(
+            variant_label("sain-d-paper", None),
+            "SAIN-D (paper grounding)"
+        );
+        assert_eq!(
+            variant_label("sain-d0", Some(Preset::Budget)),
+            "No Dialogue"
+        );
+        assert_eq!(variant_label("sain-d0", Some(Preset::Main)), "SAIN-D0");
     }
 
     #[test]

@@ -3,7 +3,9 @@
 //!
 //! Calls and latency are counted by wrapping the backend in [`crate::Counted`]; the tokens
 //! the server reports are added to the same [`CostMeter`] when one is attached with
-//! [`OpenAiBackend::with_meter`] (a cached answer reports no tokens: it cost none).
+//! [`OpenAiBackend::with_meter`]. An answer from the run's request cache counts the tokens of
+//! the answer it repeats: the server was asked once, but a record must not depend on which
+//! episode of a parallel run asked first (`--jobs N` gives the records of `--jobs 1`).
 //!
 //! Every server failure is a [`ModelError`]; nothing here panics on any answer.
 
@@ -70,7 +72,7 @@ impl OpenAiBackend {
         options: &ChatOptions,
     ) -> Result<ChatOutcome, ModelError> {
         let outcome = self.client.chat(messages, options)?;
-        if let (Some(meter), Some(usage), false) = (&self.meter, outcome.usage, outcome.cached) {
+        if let (Some(meter), Some(usage)) = (&self.meter, outcome.usage) {
             meter.record_tokens(operation, usage);
         }
         Ok(outcome)

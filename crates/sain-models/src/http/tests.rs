@@ -445,8 +445,10 @@ fn identical_requests_hit_the_cache() {
     );
     assert_eq!(backend.client().transport().stats().cache_hits, 1);
     let cost = meter.snapshot().of(Operation::PhraseQuestion);
-    assert_eq!(cost.calls_with_tokens, 1, "a cached answer costs no tokens");
-    assert_eq!(cost.prompt_tokens, 321);
+    // A cached answer counts the tokens of the answer it repeats, so that a record does not
+    // depend on which episode of a parallel run asked first.
+    assert_eq!(cost.calls_with_tokens, 2);
+    assert_eq!(cost.prompt_tokens, 2 * 321);
     let other = QuestionRequest {
         variant: 1,
         ..request
