@@ -142,29 +142,36 @@ fn killed_and_resumed_at_random_points_gives_the_uninterrupted_records() {
     let killed = dir.path().join("killed");
     let k = killed.to_str().unwrap();
     let mut rng = Lcg(13);
+    // Kills of one folder until two have landed; a run that finishes before its kill (timing
+    // on a loaded machine) starts the folder afresh, so the two kills hit the same run.
     let mut kills = 0;
-    for round in 0..5 {
-        let mut child = if round == 0 {
+    for _round in 0..20 {
+        if kills >= 2 {
+            break;
+        }
+        let mut child = if killed.join("manifest.json").exists() {
+            eval_command(&["--out", k, "--resume"]).spawn().unwrap()
+        } else {
             let mut args = base.to_vec();
             args.extend(["--out", k]);
             eval_command(&args).spawn().unwrap()
-        } else {
-            eval_command(&["--out", k, "--resume"]).spawn().unwrap()
         };
         // A kill somewhere in the first 60 % of a full run's time.
         let at_ms = 20 + rng.next_below(full_ms * 6 / 10 + 1);
         std::thread::sleep(Duration::from_millis(at_ms));
-        if child.try_wait().unwrap().is_none() {
+        let finished = child.try_wait().unwrap().is_some();
+        if !finished {
             child.kill().unwrap(); // SIGKILL
             kills += 1;
         }
         child.wait().unwrap();
-        if !killed.join("manifest.json").exists() {
-            // Killed before the folder was made: start afresh next round.
+        if finished || !killed.join("manifest.json").exists() {
+            // Finished before its kill, or killed before the folder was made: start afresh.
             std::fs::remove_dir_all(&killed).ok();
+            kills = 0;
         }
     }
-    assert!(kills >= 2, "only {kills} kill(s) landed");
+    assert!(kills >= 2, "only {kills} kill(s) landed in 20 rounds");
     let out = if killed.join("manifest.json").exists() {
         sain(&["eval", "--out", k, "--resume"])
     } else {
