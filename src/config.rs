@@ -22,6 +22,8 @@ pub struct SainConfig {
     /// The agent (`[agent]`): every parameter of the method, the paper's values by default.
     /// A variant (`--variant`, `--variants`) is applied as overrides on top of it.
     pub agent: AgentConfig,
+    /// Who answers the questions (`[oracle]`): the world's rules, an LLM or a person.
+    pub oracle: sain_eval::oracle::OracleSettings,
 }
 
 /// Reads the configuration (defaults when `path` is `None`) and validates it.
@@ -61,6 +63,10 @@ pub fn validate(config: SainConfig, origin: &str) -> Result<SainConfig> {
         .agent
         .validate()
         .with_context(|| format!("invalid [agent] settings ({origin})"))?;
+    config
+        .oracle
+        .validate()
+        .with_context(|| format!("invalid [oracle] settings ({origin})"))?;
     Ok(config)
 }
 

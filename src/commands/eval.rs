@@ -18,6 +18,7 @@ use sain_eval::manifest::RunManifest;
 use sain_eval::merge::merge_runs;
 use sain_eval::metrics::SuccessConfig;
 use sain_eval::model_set::ModelSource;
+use sain_eval::oracle::{OracleKind, OracleSource};
 use sain_eval::preset::{Preset, AGENT_VARIANTS};
 use sain_eval::records::{record_keys, write_records, RecordWriter};
 use sain_eval::reference::{ExpertRunner, EXPERT_VARIANT};
@@ -258,7 +259,8 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
     }
     // Every configured model server is reached once before any record is claimed.
     let models = ModelSource::new(&config.models).context("cannot build the model backends")?;
-    let (models, tape) = args.tape.apply(models)?;
+    let oracle = OracleSource::new(&config.oracle, None).context("cannot set up the oracle")?;
+    let (models, oracle, tape) = args.tape.apply(models, oracle)?;
     let agent_variants = variants.iter().any(|v| v != EXPERT_VARIANT);
     if agent_variants {
         for server in models.reach()? {
@@ -269,8 +271,14 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
                 server.trait_names()
             );
         }
+        oracle.reach()?;
+        if oracle.kind() != OracleKind::Rules {
+            eprintln!("reached the {} oracle", oracle.describe());
+        }
     } else if !models.used().servers.is_empty() {
         bail!("[models.http] is configured, but the variants ({}) call no model; remove it or add an agent variant", variants.join(", "));
+    } else if oracle.kind() != OracleKind::Rules {
+        bail!("[oracle] kind = \"{}\", but the variants ({}) ask no questions; remove it or add an agent variant", oracle.kind().name(), variants.join(", "));
     }
     let settings = serde_json::json!({
         "config": config,
@@ -312,8 +320,16 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
     );
 
     let started = Instant::now();
+    let agent_runner =
+        AgentRunner::new(config.world.clone(), config.agent.clone(), models).with_oracle(oracle);
     let result = run_pending(
-        &folder, &episodes, &variants, &pending, jobs, config, models,
+        &folder,
+        &episodes,
+        &variants,
+        &pending,
+        jobs,
+        config,
+        agent_runner,
     );
     let elapsed_s = started.elapsed().as_secs_f64();
     if let Err(error) = result {
@@ -353,14 +369,14 @@ fn run_pending(
     pending: &[sain_eval::shard::WorkItem],
     jobs: usize,
     config: &SainConfig,
-    source: ModelSource,
+    agent: AgentRunner,
 ) -> Result<()> {
     if pending.is_empty() {
         return Ok(());
     }
     let runner = CliRunner {
         expert: ExpertRunner::new(config.world.clone()),
-        agent: AgentRunner::new(config.world.clone(), config.agent.clone(), source),
+        agent,
     };
     let writer = RecordWriter::append_to(&folder.records_path())?;
     let terminal = std::io::stderr().is_terminal();

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use sain_eval::model_set::ModelSource;
+use sain_eval::oracle::OracleSource;
 use sain_models::http::{ModelTape, TapeMode};
 
 /// Options that record or replay every model request.
@@ -21,17 +22,22 @@ pub struct ModelTapeArgs {
 }
 
 impl ModelTapeArgs {
-    /// `source` recording or replaying as asked, and the tape; an error when a tape is asked
-    /// for but no trait is served over HTTP (the built-in models have nothing to record).
-    pub fn apply(&self, source: ModelSource) -> Result<(ModelSource, Option<ModelTape>)> {
+    /// `source` and `oracle` recording or replaying as asked, and the tape; an error when a
+    /// tape is asked for but nothing is served over HTTP (the built-in models and the rules
+    /// oracle have nothing to record).
+    pub fn apply(
+        &self,
+        source: ModelSource,
+        oracle: OracleSource,
+    ) -> Result<(ModelSource, OracleSource, Option<ModelTape>)> {
         let tape = match (&self.record_models, &self.replay_models) {
             (Some(dir), _) => ModelTape::record(dir).context("--record-models")?,
             (None, Some(dir)) => ModelTape::replay(dir).context("--replay-models")?,
-            (None, None) => return Ok((source, None)),
+            (None, None) => return Ok((source, oracle, None)),
         };
-        if !source.uses_http() {
+        if !source.uses_http() && !oracle.uses_http() {
             bail!(
-                "--{}-models: no model trait is served over HTTP ([models] perception, vlm and language are all \"builtin\"), so there is nothing to {}",
+                "--{}-models: nothing is served over HTTP ([models] perception, vlm and language are all \"builtin\" and [oracle] kind is not \"http\"), so there is nothing to {}",
                 mode_word(tape.mode()),
                 mode_word(tape.mode())
             );
@@ -48,7 +54,7 @@ impl ModelTapeArgs {
             },
             tape.dir().display()
         );
-        Ok((source.with_tape(&tape), Some(tape)))
+        Ok((source.with_tape(&tape), oracle.with_tape(&tape), Some(tape)))
     }
 }
 

@@ -24,6 +24,7 @@ use clap::Args;
 use sain_core::agent::{apply_preset, find_preset, PRESETS};
 use sain_eval::agent_run::{run_agent_with, AgentRun, RunOptions};
 use sain_eval::model_set::ModelSource;
+use sain_eval::oracle::{OracleKind, OracleSource, TerminalOracle};
 use sain_eval::outcome::{score_log, ScoredEpisode};
 use sain_eval::pictures::{draw_agent_maps, draw_ground_truth, PictureTitle};
 use sain_eval::SuccessConfig;
@@ -67,9 +68,32 @@ pub struct RunArgs {
     /// Also write every step's trace to trace.jsonl.
     #[arg(long)]
     pub trace: bool,
+    /// Who answers the questions, instead of the config's `[oracle] kind`: `rules` (the
+    /// world's), `http` (the LLM of `[oracle.http]`) or `human` (you: each question is
+    /// shown with the agent's view saved as OUT/question_NN.png, and you type the answer).
+    #[arg(long, value_name = "KIND", value_parser = ["rules", "http", "human"])]
+    pub oracle: Option<String>,
     /// Record or replay the model requests.
     #[command(flatten)]
     pub tape: super::model_tape::ModelTapeArgs,
+}
+
+/// The oracle of `sain run`: the config's, or the kind `--oracle` names (a person answers
+/// at this terminal).
+fn oracle_source(args: &RunArgs, config: &SainConfig) -> Result<OracleSource> {
+    let mut settings = config.oracle.clone();
+    if let Some(kind) = &args.oracle {
+        settings.kind = match kind.as_str() {
+            "http" => OracleKind::Http,
+            "human" => OracleKind::Human,
+            _ => OracleKind::Rules,
+        };
+        if settings.kind != OracleKind::Http {
+            settings.http = None;
+        }
+    }
+    let terminal = (settings.kind == OracleKind::Human).then(|| TerminalOracle::stdio(&args.out));
+    OracleSource::new(&settings, terminal).context("cannot set up the oracle")
 }
 
 /// The short help of `--variant`: the preset names.
@@ -94,6 +118,8 @@ struct DialogueRecord<'a> {
     kind: Option<&'static str>,
     question: &'a str,
     answer: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    fallback: Option<&'a str>,
 }
 
 /// One question with where the agent asked it, for `episode.json`.
@@ -143,8 +169,10 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
     // server that is down fails at once.
     let agent_config = apply_preset(&args.variant, &config.agent)?;
     let source = ModelSource::new(&config.models).context("cannot build the model backends")?;
-    let (source, tape) = args.tape.apply(source)?;
+    let oracle = oracle_source(args, config)?;
+    let (source, oracle, tape) = args.tape.apply(source, oracle)?;
     source.reach()?;
+    oracle.reach()?;
     let preset = find_preset(&args.variant).context("variant vanished from the presets")?;
     let episode = choose_episode(args, config)?;
     fs::create_dir_all(&args.out)
@@ -157,9 +185,19 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
         episode.instruction
     );
     outln!("variant {} ({})", preset.name, preset.label);
+    if oracle.kind() != OracleKind::Rules {
+        let cap = oracle.kind().capped_world(&config.world).max_questions;
+        outln!(
+            "oracle {}{}",
+            oracle.describe(),
+            cap.map(|c| format!(", at most {c} questions"))
+                .unwrap_or_default()
+        );
+    }
     let started = Instant::now();
     let options = RunOptions {
         keep_traces: args.trace,
+        oracle,
         ..Default::default()
     };
     let run = run_agent_with(&episode, agent_config, &config.world, &source, &options)
@@ -282,6 +320,13 @@ fn print_dialogue(run: &AgentRun) -> Result<()> {
             turn.question
         );
         outln!("  {:>4}       {:<14} A: {}", "", "", turn.answer);
+        if let Some(why) = &turn.fallback {
+            outln!(
+                "  {:>4}       {:<14}    (answered by the rules: {why})",
+                "",
+                ""
+            );
+        }
     }
     Ok(())
 }
@@ -351,6 +396,7 @@ fn write_record(
                 kind: t.kind.map(QuestionKind::name),
                 question: &t.question,
                 answer: &t.answer,
+                fallback: t.fallback.as_deref(),
             })
             .collect(),
         questions: run

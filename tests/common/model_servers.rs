@@ -151,6 +151,7 @@ fn answer_chat(body: &Value, n: u64, faults: Faults) -> (u16, String, Duration) 
             }
         }
         "judge_candidate" => json!({"verdict": "uncertain", "reason": ""}).to_string(),
+        "oracle_reply" => oracle_reply(&prompt, n),
         _ if body.get("logprobs").is_some() => {
             // Region verification: sometimes without log-probabilities.
             let logprobs = (n % 7 != 2).then(|| {
@@ -172,6 +173,67 @@ fn answer_chat(body: &Value, n: u64, faults: Faults) -> (u16, String, Duration) 
         200,
         chat_reply(&content, None, chars).to_string(),
         Duration::ZERO,
+    )
+}
+
+/// The LLM oracle's reply: the kind from the question's words, an information answer from
+/// the facts in the prompt (in words the rules oracle does not use: "the guide says"), and
+/// now and then a kind that is none of the three.
+fn oracle_reply(prompt: &str, n: u64) -> String {
+    let question = prompt
+        .rsplit("Question: \"")
+        .next()
+        .unwrap_or("")
+        .trim_end_matches('"')
+        .to_lowercase();
+    let fact = |name: &str| -> String {
+        prompt
+            .lines()
+            .find_map(|l| l.strip_prefix(&format!("- {name}: ")))
+            .unwrap_or("unknown")
+            .to_string()
+    };
+    if n % 13 == 3 {
+        return json!({"kind": "weather", "answer": "sunny"}).to_string();
+    }
+    let route_words = [
+        "where should",
+        "which way",
+        "go next",
+        "how do i get",
+        "path",
+        "direction",
+        "head",
+    ];
+    if route_words.iter().any(|w| question.contains(w)) {
+        return json!({"kind": "route", "answer": ""}).to_string();
+    }
+    if question.starts_with("is this")
+        || question.starts_with("is it")
+        || question.contains("this one")
+    {
+        return json!({"kind": "disambiguation", "answer": ""}).to_string();
+    }
+    json!({
+        "kind": "information",
+        "answer": format!("The guide says: {} {}, in the {}.", fact("colour"), fact("category"), fact("room"))
+    })
+    .to_string()
+}
+
+/// An `[oracle.http]` server section for the server at `base` (short time-outs, quick
+/// retries), as TOML.
+pub fn oracle_http_toml(base: &str) -> String {
+    format!(
+        r#"base_url = "{base}/v1"
+model = "test-oracle"
+json_mode = "json_schema"
+max_tokens = 200
+
+[transport]
+total_timeout_ms = 400
+backoff = {{ max_retries = 2, initial_delay_ms = 1, max_delay_ms = 5, jitter = 0.0 }}
+"#
     )
 }
 

@@ -47,6 +47,8 @@ pub struct RunOptions {
     pub perception: SimPerceptionConfig,
     /// Keep every step's trace.
     pub keep_traces: bool,
+    /// Who answers the questions (the world's rules by default).
+    pub oracle: crate::oracle::OracleSource,
 }
 
 /// The outcome of one agent episode.
@@ -126,8 +128,10 @@ pub fn run_agent(
 
 /// Runs `episode` with an agent built from `config` and the models of `source`. A question
 /// cap of the world (the public evaluator's 5) becomes the agent's cap on all questions too,
-/// so it plans within it. A model failure never ends the episode: each failed call takes its
-/// operation's fallback and is counted in [`AgentRun::model_cost`].
+/// so it plans within it; an LLM or human oracle ([`RunOptions::oracle`]) keeps the public
+/// cap when the world has none ([`crate::oracle::OracleKind::capped_world`]). A model
+/// failure never ends the episode: each failed call takes its operation's fallback and is
+/// counted in [`AgentRun::model_cost`]; an oracle failure is answered by the rules.
 pub fn run_agent_with(
     episode: &Episode,
     mut config: AgentConfig,
@@ -135,11 +139,15 @@ pub fn run_agent_with(
     source: &ModelSource,
     options: &RunOptions,
 ) -> Result<AgentRun, AgentRunError> {
+    let world_config = &options.oracle.kind().capped_world(world_config);
     if let Some(cap) = world_config.max_questions {
         let total = &mut config.dialogue.budget.total;
         *total = Some(total.map_or(cap, |t| t.min(cap)));
     }
     let mut world = EpisodeWorld::new(episode, world_config)?;
+    if let Some(answerer) = options.oracle.answerer() {
+        world.set_answerer(answerer);
+    }
     let built = source.for_episode(&world, world_config.camera, episode)?;
     let mut agent = SainAgent::new(config, built.models.clone())?;
     agent.reset(&episode.instruction)?;
@@ -220,6 +228,7 @@ pub struct AgentRunner {
     world: WorldConfig,
     agent: AgentConfig,
     source: ModelSource,
+    options: RunOptions,
     tally: Mutex<FailureTally>,
 }
 
@@ -230,8 +239,15 @@ impl AgentRunner {
             world,
             agent,
             source,
+            options: RunOptions::default(),
             tally: Mutex::new(FailureTally::default()),
         }
+    }
+
+    /// This runner with `oracle` answering the questions.
+    pub fn with_oracle(mut self, oracle: crate::oracle::OracleSource) -> Self {
+        self.options.oracle = oracle;
+        self
     }
 
     /// The model source.
@@ -278,14 +294,8 @@ impl crate::batch::EpisodeRunner for AgentRunner {
         }
         let config = apply_preset(variant, &self.agent)
             .map_err(|e| run_error(variant, episode, e.into()))?;
-        let run = run_agent_with(
-            episode,
-            config,
-            &self.world,
-            &self.source,
-            &RunOptions::default(),
-        )
-        .map_err(|e| run_error(variant, episode, e))?;
+        let run = run_agent_with(episode, config, &self.world, &self.source, &self.options)
+            .map_err(|e| run_error(variant, episode, e))?;
         let total = run.model_cost.total();
         {
             let mut tally = self.tally();

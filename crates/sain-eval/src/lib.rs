@@ -10,6 +10,7 @@ pub mod eval_set;
 pub mod manifest;
 pub mod merge;
 pub mod model_set;
+pub mod oracle;
 pub mod plot;
 pub mod preset;
 pub mod records;

@@ -56,6 +56,7 @@ pub(crate) fn record(variant: &str, episode_id: &str, success: bool) -> EpisodeR
             question: "What colour is it?".into(),
             kind: Some(sain_types::QuestionKind::Information),
             answer: "It is red.".into(),
+            fallback: None,
         }],
         model_cost: Default::default(),
     }

@@ -17,7 +17,9 @@ use crate::generator::{generate_house, GeneratorConfig, GeneratorError};
 use crate::geodesic::GeodesicField;
 use crate::house::House;
 use crate::navigation::{NavError, NavigationConfig, Navigator};
-use crate::oracle::{Oracle, OracleConfig, OracleContext, OracleError};
+use crate::oracle::{
+    Answerer, Oracle, OracleAnswer, OracleBriefing, OracleConfig, OracleContext, OracleError, Reply,
+};
 use crate::render::{Frame, RenderError, Renderer};
 
 /// Settings of the world. Defaults follow the IIGN benchmark.
@@ -154,6 +156,10 @@ pub struct DialogueTurn {
     pub kind: Option<QuestionKind>,
     /// The answer.
     pub answer: String,
+    /// Set when the configured answerer (an LLM, a person) gave no answer and the rules
+    /// oracle answered instead: which answerer and why.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fallback: Option<String>,
 }
 
 /// Everything the evaluation needs about a finished (or running) episode.
@@ -205,6 +211,7 @@ pub struct EpisodeWorld {
     renderer: Renderer,
     navigator: Navigator,
     oracle: Oracle,
+    answerer: Option<Box<dyn Answerer>>,
     goal_field: GeodesicField,
     route_field: GeodesicField,
     pose: Pose2,
@@ -267,6 +274,7 @@ impl EpisodeWorld {
             renderer,
             navigator,
             oracle,
+            answerer: None,
             goal_field,
             route_field,
             pose,
@@ -354,6 +362,7 @@ impl EpisodeWorld {
                 question: format!("{shortened}..."),
                 kind: None,
                 answer: answer.clone(),
+                fallback: None,
             });
             return answer;
         }
@@ -370,6 +379,7 @@ impl EpisodeWorld {
                 question: question.to_string(),
                 kind: None,
                 answer: answer.clone(),
+                fallback: None,
             });
             return answer;
         }
@@ -383,14 +393,56 @@ impl EpisodeWorld {
             distance_to_target_m: self.distance_to_goal_m(),
             target_visible_pixels: self.target_visible_pixels(),
         };
-        let answer = self.oracle.answer(question, &context);
+        let (answer, fallback) = match self.answerer.as_mut() {
+            None => (self.oracle.answer(question, &context), None),
+            Some(answerer) => {
+                let target = self.house.object(self.episode.target());
+                let reply = match target {
+                    Some(target) => answerer.answer(&OracleBriefing {
+                        question,
+                        question_index: asked,
+                        step_index: self.log.steps,
+                        kind_by_rules: crate::oracle::classify_question(question),
+                        instruction: &self.episode.instruction,
+                        target: &target.annotation,
+                        view: &self.frame.rgb,
+                    }),
+                    None => Err(crate::oracle::AnswererError(
+                        "the target is not in the house".into(),
+                    )),
+                };
+                match reply {
+                    Ok(Reply::Text { kind, text }) if !text.trim().is_empty() => {
+                        (OracleAnswer { kind, text }, None)
+                    }
+                    Ok(Reply::Text { .. }) => (
+                        self.oracle.answer(question, &context),
+                        Some(format!("{}: an empty answer", answerer.name())),
+                    ),
+                    Ok(Reply::ByRules(kind)) => {
+                        (self.oracle.answer_as(kind, question, &context), None)
+                    }
+                    Err(error) => (
+                        self.oracle.answer(question, &context),
+                        Some(format!("{}: {error}", answerer.name())),
+                    ),
+                }
+            }
+        };
         self.log.dialogue.push(DialogueTurn {
             step_index: self.log.steps,
             question: question.to_string(),
             kind: Some(answer.kind),
             answer: answer.text.clone(),
+            fallback,
         });
         answer.text
+    }
+
+    /// Answers the questions of this episode with `answerer` instead of the rules oracle
+    /// (the question cap, the length limit and the rules' fallback stay the world's).
+    pub fn set_answerer(&mut self, answerer: Box<dyn Answerer>) {
+        self.answerer = Some(answerer);
     }
 
     fn observation(&self, answer: Option<String>) -> Observation {
@@ -601,6 +653,111 @@ mod tests {
         let turn = world.log().dialogue.last().unwrap();
         assert_eq!(turn.kind, None);
         assert!(turn.question.chars().count() <= MAX_QUESTION_CHARS + 3);
+    }
+
+    /// What a scripted answerer was told: category, question index, rules' kind, view bytes.
+    type Seen = std::sync::Arc<std::sync::Mutex<Vec<(String, u32, QuestionKind, usize)>>>;
+
+    /// An answerer that replies from a script and notes what it was told.
+    struct Scripted {
+        replies: Vec<Result<Reply, crate::oracle::AnswererError>>,
+        seen: Seen,
+    }
+
+    impl Answerer for Scripted {
+        fn name(&self) -> &str {
+            "scripted"
+        }
+        fn answer(
+            &mut self,
+            briefing: &OracleBriefing,
+        ) -> Result<Reply, crate::oracle::AnswererError> {
+            if let Ok(mut seen) = self.seen.lock() {
+                seen.push((
+                    briefing.target.category.name().to_string(),
+                    briefing.question_index,
+                    briefing.kind_by_rules,
+                    briefing.view.as_raw().len(),
+                ));
+            }
+            if self.replies.is_empty() {
+                return Err(crate::oracle::AnswererError("out of replies".into()));
+            }
+            self.replies.remove(0)
+        }
+    }
+
+    #[test]
+    fn an_answerer_answers_and_the_rules_cover_for_it() {
+        let episode = first_episode();
+        let config = WorldConfig {
+            max_questions: Some(4),
+            ..Default::default()
+        };
+        let mut world = EpisodeWorld::new(&episode, &config).unwrap();
+        let seen = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+        world.set_answerer(Box::new(Scripted {
+            replies: vec![
+                Ok(Reply::Text {
+                    kind: QuestionKind::Information,
+                    text: "Mostly a pale grey.".into(),
+                }),
+                Ok(Reply::ByRules(QuestionKind::Route)),
+                Err(crate::oracle::AnswererError("server down".into())),
+                Ok(Reply::Text {
+                    kind: QuestionKind::Information,
+                    text: "  ".into(),
+                }),
+            ],
+            seen: seen.clone(),
+        }));
+        world.reset();
+        let mut answers = Vec::new();
+        for question in [
+            "What colour is it?",
+            "Tell me about it, please.",
+            "Is this the one?",
+            "What is near it?",
+            "Where now?",
+        ] {
+            let outcome = world
+                .step(&Action::Ask {
+                    question: question.into(),
+                })
+                .unwrap();
+            answers.push(outcome.observation.answer.unwrap_or_default());
+        }
+        let dialogue = &world.log().dialogue;
+        assert_eq!(answers[0], "Mostly a pale grey.");
+        assert_eq!(dialogue[0].fallback, None);
+        // Classified as a route question by the answerer, worded by the rules.
+        assert_eq!(dialogue[1].kind, Some(QuestionKind::Route));
+        assert_eq!(dialogue[1].fallback, None);
+        assert_ne!(answers[1], "");
+        // A failure and an empty answer fall back to the rules, with the reason noted.
+        assert_eq!(dialogue[2].kind, Some(QuestionKind::Disambiguation));
+        assert_eq!(
+            dialogue[2].fallback.as_deref(),
+            Some("scripted: server down")
+        );
+        assert!(answers[2].starts_with("Yes") || answers[2].starts_with("No"));
+        assert_eq!(
+            dialogue[3].fallback.as_deref(),
+            Some("scripted: an empty answer")
+        );
+        // The cap stays the world's: the fifth question is refused without a call.
+        assert!(answers[4].contains("limit"), "{}", answers[4]);
+        let seen = seen.lock().unwrap();
+        assert_eq!(seen.len(), 4);
+        let target = world.house().object(episode.target()).unwrap();
+        assert!(seen
+            .iter()
+            .all(|s| s.0 == target.annotation.category.name() && s.3 == 640 * 480 * 3));
+        assert_eq!(
+            seen.iter().map(|s| s.1).collect::<Vec<_>>(),
+            vec![0, 1, 2, 3]
+        );
+        assert_eq!(seen[2].2, QuestionKind::Disambiguation);
     }
 
     #[test]

@@ -10,6 +10,9 @@
 //! - disambiguation answers are "yes" if and only if the target is visible and the path to it
 //!   is short (`disambiguation.rs`).
 //!
+//! An [`Answerer`] (an LLM, a person) can take the rules' place in the world; the rules stay
+//! its fallback.
+//!
 //! Every wording choice comes from one [`ChaCha8Rng`] seeded at construction, so the same
 //! seed and the same question sequence give the same answers.
 //!
@@ -38,6 +41,7 @@
 //! assert!(answer.text.starts_with("Yes"));
 //! ```
 
+mod answerer;
 mod classify;
 mod config;
 mod disambiguation;
@@ -62,6 +66,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::house::{House, Object, ObjectId};
 
+pub use answerer::{Answerer, AnswererError, OracleBriefing, Reply};
 pub use classify::classify_question;
 pub use config::OracleConfig;
 pub use word_share::{
@@ -151,7 +156,17 @@ impl Oracle {
 
     /// Classifies `question` and answers it.
     pub fn answer(&mut self, question: &str, context: &OracleContext) -> OracleAnswer {
-        let kind = classify_question(question);
+        self.answer_as(classify_question(question), question, context)
+    }
+
+    /// Answers `question` as a question of `kind` (classified elsewhere, e.g. by an LLM
+    /// answerer that leaves the wording of route and disambiguation answers to the rules).
+    pub fn answer_as(
+        &mut self,
+        kind: QuestionKind,
+        question: &str,
+        context: &OracleContext,
+    ) -> OracleAnswer {
         let category = self.target.annotation.category.name();
         let text = match kind {
             QuestionKind::Information => information::answer_information(
