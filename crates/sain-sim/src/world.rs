@@ -254,18 +254,8 @@ impl EpisodeWorld {
         )?;
         let view_points = episode.view_points();
         let goal_field = GeodesicField::from_sources(navigator.grid(), &view_points)?;
-        // Route answers follow the path to the view point nearest the object centre.
-        let centre = house
-            .object(episode.target())
-            .map(|o| o.centre_m().truncate())
-            .unwrap_or(DVec2::ZERO);
-        let nearest_vp = view_points
-            .iter()
-            .copied()
-            .min_by(|a, b| a.distance(centre).total_cmp(&b.distance(centre)))
-            .unwrap_or(centre);
-        let route_field = GeodesicField::from_sources(navigator.grid(), &[nearest_vp])?;
         let pose = episode.start_pose();
+        let route_field = route_field(&house, episode, &view_points, &navigator, pose)?;
         let frame = renderer.render(pose);
         let mut world = Self {
             episode: episode.clone(),
@@ -556,6 +546,36 @@ impl EpisodeWorld {
     }
 }
 
+/// The field route answers follow: to the view point nearest the object centre among those
+/// reachable from the start (a view point in a pocket cut off by furniture would leave every
+/// route answer without a path).
+fn route_field(
+    house: &House,
+    episode: &Episode,
+    view_points: &[DVec2],
+    navigator: &Navigator,
+    start: Pose2,
+) -> Result<GeodesicField, WorldError> {
+    let centre = house
+        .object(episode.target())
+        .map(|o| o.centre_m().truncate())
+        .unwrap_or(DVec2::ZERO);
+    let mut by_distance: Vec<DVec2> = view_points.to_vec();
+    by_distance.sort_by(|a, b| a.distance(centre).total_cmp(&b.distance(centre)));
+    let mut first = None;
+    for vp in by_distance {
+        let field = GeodesicField::from_sources(navigator.grid(), &[vp])?;
+        if field.distance_m(start.position_m).is_some() {
+            return Ok(field);
+        }
+        first.get_or_insert(field);
+    }
+    match first {
+        Some(field) => Ok(field),
+        None => Ok(GeodesicField::from_sources(navigator.grid(), &[centre])?),
+    }
+}
+
 /// The oracle's seed for an episode: a hash of the house seed and the episode id, so answers
 /// are reproducible per episode.
 fn episode_seed(episode: &Episode) -> u64 {
@@ -794,6 +814,21 @@ mod tests {
         world.step(&Action::TurnRight).unwrap();
         let last = world.step(&Action::Forward).unwrap();
         assert!(last.done && !world.log().called_stop);
+    }
+
+    #[test]
+    fn route_answers_have_a_path_from_every_start() {
+        // Episode h0000-e02 of `sain run`'s default set has its view point nearest the
+        // picture in a pocket no start reaches; the route field must skip it.
+        let episodes = generate_episodes(20, 0, &EpisodeGeneratorConfig::default()).unwrap();
+        for episode in &episodes {
+            let world = EpisodeWorld::new(episode, &WorldConfig::default()).unwrap();
+            assert!(
+                !world.path_to_goal_m().is_empty(),
+                "{}: no route path from the start",
+                episode.episode_id
+            );
+        }
     }
 
     #[test]
