@@ -174,6 +174,32 @@ mod tests {
     }
 
     #[test]
+    fn the_gate_can_be_switched_off_in_toml() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("c.toml");
+        std::fs::write(&path, "[agent.perception]\ngate = \"off\"\n").unwrap();
+        let config = load(Some(&path)).unwrap();
+        assert_eq!(config.agent.perception.gate, None);
+        let text = toml::to_string_pretty(&config).unwrap();
+        assert!(text.contains("gate = \"off\""), "{text}");
+        let back: SainConfig = toml::from_str(&text).unwrap();
+        assert_eq!(back, config);
+        let json = serde_json::to_string(&config).unwrap();
+        let back: SainConfig = serde_json::from_str(&json).unwrap();
+        assert_eq!(back, config);
+        std::fs::write(&path, "[agent.perception]\ngate = \"none\"\n").unwrap();
+        let msg = format!("{:#}", load(Some(&path)).unwrap_err());
+        assert!(msg.contains("\"off\""), "{msg}");
+        std::fs::write(&path, "[agent.perception.gate]\ntau_h = 0.4\n").unwrap();
+        let msg = format!("{:#}", load(Some(&path)).unwrap_err());
+        assert!(msg.contains("tau_h"), "{msg}");
+        let default = SainConfig::default();
+        let text = toml::to_string_pretty(&default).unwrap();
+        let back: SainConfig = toml::from_str(&text).unwrap();
+        assert_eq!(back.agent.perception.gate, default.agent.perception.gate);
+    }
+
+    #[test]
     fn the_agent_section_is_read_checked_and_printed() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("c.toml");

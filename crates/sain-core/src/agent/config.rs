@@ -79,7 +79,9 @@ impl Default for DialogueConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PerceptionConfig {
-    /// Entropy gate on the VLM's yes/no/I-don't-know answer (`None` disables the VQA filter).
+    /// Entropy gate on the VLM's yes/no/I-don't-know answer (`None` disables the VQA filter;
+    /// written `gate = "off"` in TOML, a table with `tau_h_nats` otherwise).
+    #[serde(with = "gate_setting")]
     pub gate: Option<GateConfig>,
     /// Similarity thresholds.
     pub verification: VerificationConfig,
@@ -98,6 +100,65 @@ pub struct PerceptionConfig {
     pub value_prompt: String,
     /// Room names the VLM chooses among.
     pub room_names: Vec<String>,
+}
+
+/// `gate` as TOML and JSON can hold it: a table for a gate, the string `"off"` for none
+/// (JSON `null` is read as none too).
+mod gate_setting {
+    use std::fmt;
+
+    use serde::de::{self, MapAccess, Visitor};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    use sain_models::GateConfig;
+
+    /// The word that switches the gate off.
+    const OFF: &str = "off";
+
+    pub fn serialize<S: Serializer>(gate: &Option<GateConfig>, s: S) -> Result<S::Ok, S::Error> {
+        match gate {
+            Some(g) => g.serialize(s),
+            None => s.serialize_str(OFF),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<GateConfig>, D::Error> {
+        d.deserialize_any(GateVisitor)
+    }
+
+    struct GateVisitor;
+
+    impl<'de> Visitor<'de> for GateVisitor {
+        type Value = Option<GateConfig>;
+
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a table with tau_h_nats, or \"off\"")
+        }
+
+        fn visit_str<E: de::Error>(self, v: &str) -> Result<Self::Value, E> {
+            if v == OFF {
+                Ok(None)
+            } else {
+                Err(E::invalid_value(de::Unexpected::Str(v), &self))
+            }
+        }
+
+        fn visit_unit<E: de::Error>(self) -> Result<Self::Value, E> {
+            Ok(None)
+        }
+
+        fn visit_none<E: de::Error>(self) -> Result<Self::Value, E> {
+            Ok(None)
+        }
+
+        fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Self::Value, D::Error> {
+            d.deserialize_any(GateVisitor)
+        }
+
+        fn visit_map<M: MapAccess<'de>>(self, map: M) -> Result<Self::Value, M::Error> {
+            GateConfig::deserialize(de::value::MapAccessDeserializer::new(map)).map(Some)
+        }
+    }
 }
 
 impl Default for PerceptionConfig {
