@@ -257,3 +257,47 @@ fn eval_refuses_a_human_oracle_and_config_checks_the_section() {
         "{t}"
     );
 }
+
+#[test]
+fn models_check_asks_the_llm_oracle_one_question() {
+    let (base, _) = serve(Faults::None);
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("c.toml");
+    let section = |base: &str| {
+        format!(
+            "[oracle]\nkind = \"http\"\n\n[oracle.http]\n{}",
+            oracle_http_toml(base).replace("[transport]", "[oracle.http.transport]")
+        )
+    };
+    std::fs::write(&config, section(&base)).unwrap();
+    let missing = dir.path().join("none.jsonl.gz");
+    let args = [
+        "--config",
+        config.to_str().unwrap(),
+        "models",
+        "check",
+        "--episodes",
+        missing.to_str().unwrap(),
+    ];
+    let r = sain(&args);
+    let t = text(&r);
+    assert!(r.status.success(), "{t}");
+    let row = t.lines().find(|l| l.starts_with("oracle")).unwrap();
+    assert!(
+        row.contains(" ok ") && row.contains("The guide says") && row.contains("test-oracle"),
+        "{row}"
+    );
+
+    let closed = {
+        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
+        listener.local_addr().unwrap().port()
+    };
+    std::fs::write(&config, section(&format!("http://127.0.0.1:{closed}"))).unwrap();
+    let r = sain(&args);
+    let t = text(&r);
+    assert!(!r.status.success(), "{t}");
+    assert!(
+        t.contains("failed: oracle") && t.contains(&closed.to_string()),
+        "{t}"
+    );
+}

@@ -28,6 +28,7 @@ use sain_types::{QuestionKind, RgbImage};
 use crate::config::SainConfig;
 use sain_core::agent::AgentConfig;
 use sain_eval::model_set::ModelSource;
+use sain_eval::oracle::{OracleKind, OracleSource};
 
 /// `sain models ...`.
 #[derive(Debug, Subcommand)]
@@ -688,6 +689,12 @@ pub fn check(args: &CheckArgs, config: &SainConfig) -> Result<()> {
             }
         }
     }
+    if let Some(row) = check_oracle(&episode, config)? {
+        if row[2] != "ok" {
+            failures.push(format!("oracle: {}", row[4]));
+        }
+        rows.push(row);
+    }
     print_table(&rows_header, &rows)?;
     if failures.is_empty() {
         outln!("all {} operations ok", rows.len());
@@ -697,6 +704,50 @@ pub fn check(args: &CheckArgs, config: &SainConfig) -> Result<()> {
         eprintln!("failed: {f}");
     }
     bail!("{} of {} operations failed", failures.len(), rows.len())
+}
+
+/// With `[oracle] kind = "http"`: one information question to the LLM oracle through the
+/// world, as a row of the check's table (`None` for the other kinds).
+fn check_oracle(episode: &Episode, config: &SainConfig) -> Result<Option<[String; 5]>> {
+    if config.oracle.kind != OracleKind::Http {
+        return Ok(None);
+    }
+    let oracle = OracleSource::new(&config.oracle, None).context("cannot set up the oracle")?;
+    let label = oracle.describe();
+    if let Err(error) = oracle.reach() {
+        return Ok(Some([
+            "oracle".into(),
+            label,
+            "error".into(),
+            "-".into(),
+            error.to_string(),
+        ]));
+    }
+    let mut world = EpisodeWorld::new(episode, &config.world)?;
+    if let Some(answerer) = oracle.answerer() {
+        world.set_answerer(answerer);
+    }
+    world.reset();
+    let started = Instant::now();
+    world.step(&sain_types::Action::Ask {
+        question: "What colour is it?".into(),
+    })?;
+    let latency = format!("{:.1} ms", started.elapsed().as_secs_f64() * 1e3);
+    let turn = world
+        .log()
+        .dialogue
+        .last()
+        .context("the world logged no answer")?;
+    Ok(Some(match &turn.fallback {
+        None => [
+            "oracle".into(),
+            label,
+            "ok".into(),
+            latency,
+            format!("\"What colour is it?\" -> {:?}", turn.answer),
+        ],
+        Some(why) => ["oracle".into(), label, "error".into(), latency, why.clone()],
+    }))
 }
 
 fn print_table(header: &[&str; 5], rows: &[[String; 5]]) -> Result<()> {
