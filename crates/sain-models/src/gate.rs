@@ -43,6 +43,22 @@ pub enum GateError {
     },
 }
 
+/// `ln(sum(exp(v)))`, computed stably (the largest value factored out); the largest value
+/// itself when it is not finite (`-inf` for no values).
+///
+/// ```
+/// use sain_models::gate::log_sum_exp;
+/// assert!((log_sum_exp(&[0.0, 0.0]) - 2f64.ln()).abs() < 1e-12);
+/// assert_eq!(log_sum_exp(&[]), f64::NEG_INFINITY);
+/// ```
+pub fn log_sum_exp(values: &[f64]) -> f64 {
+    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    if !max.is_finite() {
+        return max;
+    }
+    max + values.iter().map(|v| (v - max).exp()).sum::<f64>().ln()
+}
+
 /// Rounding slack allowed above probability 1 (servers print log-probabilities rounded).
 const PROBABILITY_SLACK: f64 = 1e-3;
 

@@ -392,13 +392,6 @@ pub fn perceive(
     }
 }
 
-fn material_adjective(m: Material) -> &'static str {
-    match m {
-        Material::Wood => "wooden",
-        other => other.name(),
-    }
-}
-
 /// The description text of a perceived object, worded like a VLM's answer.
 pub fn describe_text(p: &PerceivedObject, rng: &mut ChaCha8Rng) -> String {
     let mut lead: Vec<&str> = Vec::new();
@@ -422,7 +415,7 @@ pub fn describe_text(p: &PerceivedObject, rng: &mut ChaCha8Rng) -> String {
         Perceived::Omitted => {}
     }
     match p.material {
-        Perceived::Stated(m) => lead.push(material_adjective(m)),
+        Perceived::Stated(m) => lead.push(m.adjective()),
         Perceived::Hedged(m) => {
             let h = hedge(rng);
             sentences.push(format!("It is {h} made of {}", m.name()));

@@ -78,8 +78,7 @@ pub fn verify(
     let mut rng = stream(config.seed, frame.truth.frame_id, Stream::Verify, id, key);
     let logits = p.map(|x| x.max(1e-9).ln() + q.logit_noise_sd * gaussian(&mut rng));
     // Log-softmax over the three answers.
-    let max = logits.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let log_sum = logits.iter().map(|z| (z - max).exp()).sum::<f64>().ln() + max;
+    let log_sum = sain_models::gate::log_sum_exp(&logits);
     let l = logits.map(|z| z - log_sum);
     let logprobs = AnswerLogprobs::new(l[0], l[1], l[2]);
     RegionVerification {

@@ -202,6 +202,16 @@ named_enum! {
     }
 }
 
+impl Material {
+    /// The adjective before a noun, in catalogue words ("wooden" for wood, else the name).
+    pub fn adjective(self) -> &'static str {
+        match self {
+            Material::Wood => "wooden",
+            other => other.name(),
+        }
+    }
+}
+
 named_enum! {
     /// The surface pattern of an object, drawn by the renderer.
     Texture {

@@ -9,6 +9,7 @@
 
 pub mod action;
 pub mod camera;
+pub mod geometry;
 pub mod image;
 pub mod observation;
 pub mod pose;

@@ -137,16 +137,7 @@ pub fn distance_to_polyline_m(points_in_odom_m: &[DVec2], point_in_odom_m: DVec2
     Some(best)
 }
 
-/// Distance from `p` to the segment `a`-`b`, metres.
-pub fn point_segment_distance_m(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-    let ab = b - a;
-    let len2 = ab.length_squared();
-    if len2 <= 0.0 {
-        return p.distance(a);
-    }
-    let t = ((p - a).dot(ab) / len2).clamp(0.0, 1.0);
-    p.distance(a + ab * t)
-}
+pub use sain_types::geometry::point_segment_distance_m;
 
 /// Points every `spacing_m` along the polyline, starting at its first point and always
 /// including its last point (empty for an empty polyline; a non-positive spacing gives the

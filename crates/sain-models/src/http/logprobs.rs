@@ -84,13 +84,7 @@ pub fn answer_position(positions: &[TokenPosition]) -> Option<&TokenPosition> {
         .find(|p| !normalise_answer_token(&p.token).is_empty())
 }
 
-fn log_sum_exp(values: &[f64]) -> f64 {
-    let max = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    if !max.is_finite() {
-        return max;
-    }
-    max + values.iter().map(|v| (v - max).exp()).sum::<f64>().ln()
-}
+use crate::gate::log_sum_exp;
 
 /// The three answers' log-probabilities at one position, renormalised over the three
 /// (see the module docs for variants and missing answers).

@@ -4,7 +4,7 @@
 use super::attributes::Attributes;
 use super::compass::{corner_word, Dir};
 use super::furnish::Relation;
-use crate::catalogue::{Category, Material, RoomType, Texture};
+use crate::catalogue::{Category, RoomType, Texture};
 use crate::geometry::Rect;
 
 /// An object counts as against a wall when its bounds are this close to the wall face.
@@ -71,14 +71,6 @@ pub(super) fn nearby(bounds: &Rect, others: &[(Category, Rect)]) -> Vec<Category
     out
 }
 
-/// The adjective of a material ("wooden").
-pub(super) fn material_adjective(material: Material) -> &'static str {
-    match material {
-        Material::Wood => "wooden",
-        other => other.name(),
-    }
-}
-
 /// A one-line caption, e.g. "A medium brown wooden rectangular table in the dining room,
 /// in the middle of the room, near the chair."
 pub(super) fn caption(
@@ -102,7 +94,7 @@ pub(super) fn caption(
         attrs.size,
         attrs.colour,
         pattern,
-        material_adjective(attrs.material),
+        attrs.material.adjective(),
         attrs.shape,
         category,
         room_type,
@@ -114,7 +106,7 @@ pub(super) fn caption(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catalogue::{Colour, Shape, SizeClass};
+    use crate::catalogue::{Colour, Material, Shape, SizeClass};
     use glam::DVec2;
 
     fn rect(x0: f64, y0: f64, x1: f64, y1: f64) -> Rect {

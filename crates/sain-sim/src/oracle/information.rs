@@ -510,15 +510,6 @@ fn find_word(text: &str, word: &str) -> Option<usize> {
     None
 }
 
-/// The adjective of a material in catalogue words ("wooden" for wood); used to read
-/// captions, which the world writes in catalogue words.
-pub(crate) fn material_adjective(material: Material) -> &'static str {
-    match material {
-        Material::Wood => "wooden",
-        other => other.name(),
-    }
-}
-
 /// Answers an information question about `target`, worded with `words`.
 pub(crate) fn answer_information<R: Rng>(
     house: &House,
@@ -870,7 +861,7 @@ fn caption_phrase<R: Rng>(f: &Facts, rng: &mut R) -> Option<String> {
         (
             ValueKind::Material,
             a.material.name(),
-            material_adjective(a.material),
+            a.material.adjective(),
         ),
         (ValueKind::Texture, a.texture.name(), a.texture.name()),
         (ValueKind::Shape, a.shape.name(), a.shape.name()),

@@ -123,16 +123,7 @@ pub(crate) fn space_out(path: &[DVec2], kept: &[usize], min_spacing_m: f64) -> V
     out
 }
 
-/// Distance from `p` to the segment `a`-`b`, metres.
-pub(crate) fn distance_to_segment(p: DVec2, a: DVec2, b: DVec2) -> f64 {
-    let ab = b - a;
-    let len2 = ab.length_squared();
-    if len2 <= 0.0 {
-        return p.distance(a);
-    }
-    let t = ((p - a).dot(ab) / len2).clamp(0.0, 1.0);
-    p.distance(a + ab * t)
-}
+pub(crate) use sain_types::geometry::point_segment_distance_m as distance_to_segment;
 
 /// Heading of a direction vector, radians CCW from world `+x`.
 pub(crate) fn heading_rad(direction: DVec2) -> f64 {
