@@ -259,3 +259,59 @@ fn bad_run_inputs_give_clear_errors() {
     assert!(!r.status.success());
     assert!(text(&r).contains("bad.jsonl"), "{}", text(&r));
 }
+
+#[test]
+fn run_writes_the_episode_as_a_video_of_one_frame_per_step() {
+    use image::AnimationDecoder;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let video = dir.path().join("episode.gif");
+    let config = dir.path().join("c.toml");
+    std::fs::write(&config, "[world]\nmax_steps = 40\n").unwrap();
+    let r = sain(&[
+        "--config",
+        config.to_str().unwrap(),
+        "run",
+        "--index",
+        "2",
+        "--video",
+        video.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let t = text(&r);
+    assert!(r.status.success(), "{t}");
+    let record = read_json(&out.join("episode.json"));
+    let steps = record["metrics"]["steps"].as_u64().unwrap();
+    let questions = record["dialogue"].as_array().unwrap().len() as u64;
+    assert!(questions > 0, "{record}");
+    let file = std::io::BufReader::new(std::fs::File::open(&video).unwrap());
+    let frames = image::codecs::gif::GifDecoder::new(file)
+        .unwrap()
+        .into_frames()
+        .collect_frames()
+        .unwrap();
+    // One frame per agent step: every counted action and every question.
+    assert_eq!(frames.len() as u64, steps + questions, "{t}");
+    assert!(t.contains(&format!("({} frames)", frames.len())), "{t}");
+    let first = frames[0].buffer();
+    let last = frames[frames.len() - 1].buffer();
+    assert_eq!((first.width(), first.height()), (960, 480));
+    // The view and the map change over the episode.
+    let differing = first
+        .pixels()
+        .zip(last.pixels())
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(differing > 10_000, "{differing} pixels differ");
+    std::fs::write(&config, "").unwrap();
+    let r = sain(&[
+        "run",
+        "--video",
+        dir.path().join("no/such/dir/v.gif").to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!r.status.success());
+    assert!(text(&r).contains("--video"), "{}", text(&r));
+}

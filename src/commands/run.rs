@@ -22,11 +22,11 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use sain_core::agent::{apply_preset, find_preset, PRESETS};
-use sain_eval::agent_run::{run_agent_with, AgentRun, RunOptions};
+use sain_eval::agent_run::{run_agent_watched, AgentRun, RunOptions};
 use sain_eval::model_set::ModelSource;
 use sain_eval::oracle::{OracleKind, OracleSource, TerminalOracle};
 use sain_eval::outcome::{score_log, ScoredEpisode};
-use sain_eval::pictures::{draw_agent_maps, draw_ground_truth, PictureTitle};
+use sain_eval::pictures::{draw_agent_maps, draw_ground_truth, EpisodeVideo, PictureTitle};
 use sain_eval::SuccessConfig;
 use sain_sim::episode::{generate_episodes, read_episodes, Episode};
 use sain_types::QuestionKind;
@@ -68,6 +68,10 @@ pub struct RunArgs {
     /// Also write every step's trace to trace.jsonl.
     #[arg(long)]
     pub trace: bool,
+    /// Also write the episode as an animated GIF, one frame per step: the view, the agent's
+    /// map with frontier scores, candidates and corridors, and the question and answer.
+    #[arg(long, value_name = "FILE.gif")]
+    pub video: Option<PathBuf>,
     /// Who answers the questions, instead of the config's `[oracle] kind`: `rules` (the
     /// world's), `http` (the LLM of `[oracle.http]`) or `human` (you: each question is
     /// shown with the agent's view saved as OUT/question_NN.png, and you type the answer).
@@ -200,8 +204,30 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
         oracle,
         ..Default::default()
     };
-    let run = run_agent_with(&episode, agent_config, &config.world, &source, &options)
-        .with_context(|| format!("running {} on {}", args.variant, episode.episode_id))?;
+    let mut video = match &args.video {
+        Some(path) => Some(
+            EpisodeVideo::create(path, &format!("{} {}", preset.label, episode.episode_id))
+                .context("--video")?,
+        ),
+        None => None,
+    };
+    let mut video_error = None;
+    let run = run_agent_watched(
+        &episode,
+        agent_config,
+        &config.world,
+        &source,
+        &options,
+        &mut |step| {
+            if let (Some(v), None) = (video.as_mut(), &video_error) {
+                video_error = v.add_step(step).err();
+            }
+        },
+    )
+    .with_context(|| format!("running {} on {}", args.variant, episode.episode_id))?;
+    if let Some(error) = video_error {
+        return Err(error).context("writing the --video");
+    }
     let wall_time_s = started.elapsed().as_secs_f64();
     let scored = score_log(&episode.episode_id, &run.log, &SuccessConfig::default())
         .context("scoring the episode")?;
@@ -243,6 +269,10 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
     );
     outln!("  {} ({ww}x{wh})", world_path.display());
     outln!("  {}", json_path.display());
+    if let (Some(v), Some(path)) = (video, &args.video) {
+        let frames = v.finish().context("writing the --video")?;
+        outln!("  {} ({frames} frames)", path.display());
+    }
     if args.trace {
         let trace_path = args.out.join("trace.jsonl");
         write_traces(&trace_path, &run)?;

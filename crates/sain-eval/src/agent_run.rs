@@ -134,10 +134,35 @@ pub fn run_agent(
 /// counted in [`AgentRun::model_cost`]; an oracle failure is answered by the rules.
 pub fn run_agent_with(
     episode: &Episode,
+    config: AgentConfig,
+    world_config: &WorldConfig,
+    source: &ModelSource,
+    options: &RunOptions,
+) -> Result<AgentRun, AgentRunError> {
+    run_agent_watched(episode, config, world_config, source, options, &mut |_| {})
+}
+
+/// What a watcher of [`run_agent_watched`] sees after each agent step.
+pub struct StepView<'a> {
+    /// The agent after the step (its maps, candidates, frontier scores).
+    pub agent: &'a SainAgent,
+    /// The observation the agent stepped on.
+    pub observation: &'a sain_types::Observation,
+    /// The step's trace.
+    pub trace: &'a StepTrace,
+    /// The world's log after the action (its last dialogue turn answers a question asked
+    /// in this step).
+    pub log: &'a EpisodeLog,
+}
+
+/// [`run_agent_with`], calling `watch` after every step (for videos and live views).
+pub fn run_agent_watched(
+    episode: &Episode,
     mut config: AgentConfig,
     world_config: &WorldConfig,
     source: &ModelSource,
     options: &RunOptions,
+    watch: &mut dyn FnMut(&StepView),
 ) -> Result<AgentRun, AgentRunError> {
     let world_config = &options.oracle.kind().capped_world(world_config);
     if let Some(cap) = world_config.max_questions {
@@ -170,6 +195,12 @@ pub fn run_agent_with(
             }
         }
         let outcome = world.step(&step.action)?;
+        watch(&StepView {
+            agent: &agent,
+            observation: &observation,
+            trace: &step.trace,
+            log: world.log(),
+        });
         if options.keep_traces {
             traces.push(step.trace);
         }

@@ -19,7 +19,7 @@ use crate::control::approach::{confirmed_step, pending_waypoint};
 use crate::control::controller::turn_towards_yaw;
 use crate::control::ConfirmedStep;
 use crate::maps::ObjectId;
-use crate::scoring::{score_frontiers, FrontierPriors, FrontierRanking, RoomMask};
+use crate::scoring::{score_frontiers, FrontierPriors, FrontierRanking, FrontierScore, RoomMask};
 
 /// What a pending candidate visit is doing.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -59,6 +59,8 @@ pub(super) struct Execution {
     pub approach_target: Option<ObjectId>,
     /// Failed approach plans to it so far.
     pub approach_failures: u32,
+    /// The frontier scores of the last ranking (for pictures and videos; empty for FBE).
+    pub last_frontier_scores: Vec<FrontierScore>,
 }
 
 impl Execution {
@@ -72,6 +74,7 @@ impl Execution {
             goal_progress: None,
             approach_target: None,
             approach_failures: 0,
+            last_frontier_scores: Vec::new(),
         }
     }
 
@@ -149,6 +152,10 @@ pub(super) fn choose_action(
     let attempts = ep.maps.obstacles.frontiers().len() + 1;
     for _ in 0..attempts {
         let ranking = frontier_ranking(ep, config);
+        match &ranking {
+            Some(r) => ep.state.last_frontier_scores.clone_from(&r.scores),
+            None => ep.state.last_frontier_scores.clear(),
+        }
         let goal = ep.state.exploration.choose(
             config.policy,
             ep.maps.obstacles.frontiers(),

@@ -176,6 +176,13 @@ impl SainAgent {
             .map_or(&[], |e| e.dialogue.markers.as_slice())
     }
 
+    /// The frontier scores (`s` and its four factors) of the agent's last frontier ranking.
+    pub fn frontier_scores(&self) -> &[crate::scoring::FrontierScore] {
+        self.episode
+            .as_ref()
+            .map_or(&[], |e| e.execution.last_frontier_scores.as_slice())
+    }
+
     /// The target facts F_tar.
     pub fn facts(&self) -> Option<&sain_models::TargetFacts> {
         self.episode.as_ref().map(|e| &e.dialogue.facts)

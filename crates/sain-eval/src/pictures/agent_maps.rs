@@ -18,6 +18,7 @@ use super::{
     MARKER_HALF_PX, ROUTE_RGB, TEXT_PX, WHITE,
 };
 use crate::agent_run::AgentRun;
+use sain_core::agent::SainAgent;
 
 /// Unknown (never seen) space.
 const UNKNOWN_RGB: Rgb = [70, 70, 74];
@@ -220,11 +221,20 @@ fn draw_legend(c: &mut MapCanvas, title: &PictureTitle) {
 /// Draws the agent's maps at the end of the run, with its trajectory and questions, and a
 /// legend headed by `title`.
 pub fn draw_agent_maps(run: &AgentRun, title: &PictureTitle) -> Result<MapCanvas, PictureError> {
-    let maps = run.agent.maps().ok_or(PictureError::NoMaps)?;
+    let mut c = draw_agent_map_layers(&run.agent)?;
+    draw_legend(&mut c, title);
+    Ok(c)
+}
+
+/// Draws the agent's maps as they are now (obstacles, value, rooms, corridors, graph,
+/// trajectory, candidates, start, end and question markers), cropped to the explored area,
+/// without a legend.
+pub fn draw_agent_map_layers(agent: &SainAgent) -> Result<MapCanvas, PictureError> {
+    let maps = agent.maps().ok_or(PictureError::NoMaps)?;
     let obstacles = &maps.obstacles;
     let geometry = obstacles.geometry();
     let (gw, gh) = (geometry.width_cells, geometry.height_cells);
-    let trajectory = run.agent.trajectory_in_odom_m();
+    let trajectory = agent.trajectory_in_odom_m();
     let mut rect = obstacles
         .explored_rect()
         .ok_or(PictureError::NothingExplored)?;
@@ -349,7 +359,7 @@ pub fn draw_agent_maps(run: &AgentRun, title: &PictureTitle) -> Result<MapCanvas
     }
 
     // Object candidates: their points, then a bordered centroid with the id.
-    if let Some(objects) = run.agent.objects() {
+    if let Some(objects) = agent.objects() {
         for o in objects.candidates() {
             let colour = label_colour(o.label);
             for q in &o.points_in_odom_m {
@@ -381,7 +391,7 @@ pub fn draw_agent_maps(run: &AgentRun, title: &PictureTitle) -> Result<MapCanvas
     if let Some(end) = trajectory.last() {
         markers.push((*end, BLACK, "E", WHITE));
     }
-    for q in &run.questions {
+    for q in agent.questions() {
         let (fill, letter) = question_style(q.kind);
         markers.push((q.position_in_odom_m, fill, letter, BLACK));
     }
@@ -392,7 +402,6 @@ pub fn draw_agent_maps(run: &AgentRun, title: &PictureTitle) -> Result<MapCanvas
     {
         marker_px(&mut c, x, y, *fill, letter, *ink);
     }
-    draw_legend(&mut c, title);
     Ok(c)
 }
 

@@ -6,15 +6,19 @@
 //!   episode overlay and the questions where they were asked (the evaluation may read the
 //!   world; the agent may not).
 //!
+//! - [`video::EpisodeVideo`]: the episode as an animated GIF, one frame per step.
+//!
 //! [`map_canvas::MapCanvas`] is the picture of a map window both are drawn on.
 
 pub mod agent_maps;
 pub mod ground_truth;
 pub mod map_canvas;
+pub mod video;
 
-pub use agent_maps::{draw_agent_maps, PictureTitle};
+pub use agent_maps::{draw_agent_map_layers, draw_agent_maps, PictureTitle};
 pub use ground_truth::draw_ground_truth;
 pub use map_canvas::MapCanvas;
+pub use video::EpisodeVideo;
 
 use sain_draw::Rgb;
 use sain_models::CandidateLabel;
@@ -38,6 +42,9 @@ pub enum PictureError {
     /// A drawing step failed.
     #[error(transparent)]
     Draw(#[from] sain_draw::DrawError),
+    /// The video could not be written.
+    #[error("video: {0}")]
+    Video(String),
 }
 
 /// Black ink.
