@@ -8,10 +8,14 @@
 //!   best-calibrated model of that study, the paper reports on the *random* split accuracy
 //!   88.6 %, precision 84.1 % and a yes-ratio of 56.6 %, and on the *adversarial* split (absent
 //!   objects that co-occur with what is in the image) accuracy 72.1 %, precision 65.1 % and a
-//!   yes-ratio of 73.0 % (numbers as recalled from the paper's Table 3, not re-checked against
-//!   the PDF on this machine; the balanced splits have 50 % true "yes"). LLaVA and mPLUG-Owl answered "yes" to about 99 % of the questions. The
-//!   yes-bias below is sized to reproduce that ~16-point rise of the yes-ratio and the
-//!   ~19-point precision drop from unrelated to co-occurring / look-alike negatives.
+//!   yes-ratio of 73.0 % (the balanced splits have 50 % true "yes"). These digits are as
+//!   recalled from the paper's Table 3: no copy of the table was reachable from this machine
+//!   to check them against. They are at least consistent with each other as they must be
+//!   (the splits share their positive questions): precision x yes-ratio gives a recall of
+//!   0.95 on both splits, and with it the stated accuracies. LLaVA and mPLUG-Owl answered
+//!   "yes" to about 99 % of the questions. The yes-bias values below are therefore *chosen*,
+//!   sized to reproduce that ~16-point rise of the yes-ratio and the ~19-point precision drop
+//!   from unrelated to co-occurring / look-alike negatives.
 //! - **H-POPE** (Pham and Schott, arXiv:2411.04077, 2024): the same probing for attributes
 //!   finds models "prone to hallucinations on object existence, and even more so on
 //!   fine-grained attributes"; this is why attribute errors are far above detection errors
