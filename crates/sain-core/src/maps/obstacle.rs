@@ -88,6 +88,11 @@ impl Default for ObstacleMapConfig {
 /// flooded up to this size per frontier).
 const MAX_POCKET_AREA_M2: f64 = 100.0;
 
+/// Most cells per side of the map [`ObstacleMapConfig::validate`] accepts (16,384: 268 M
+/// cells, 268 MB of flags); cell indices and the back-projection's floors need far fewer
+/// than 2^22 per side.
+const MAX_CELLS_PER_SIDE: f64 = 16_384.0;
+
 /// Largest agent radius, in cells, that [`ObstacleMapConfig::validate`] accepts.
 const MAX_INFLATION_CELLS: f64 = 256.0;
 
@@ -104,6 +109,27 @@ impl ObstacleMapConfig {
                 format!(
                     "must exceed obstacle_min_height_m ({} <= {})",
                     self.obstacle_max_height_m, self.obstacle_min_height_m
+                ),
+            );
+        }
+        if !(self.resolution_m.is_finite() && self.resolution_m > 0.0) {
+            return bad(
+                "resolution_m",
+                format!("must be a positive number, got {}", self.resolution_m),
+            );
+        }
+        if !(self.size_m.is_finite()
+            && self.size_m > 0.0
+            && self.size_m / self.resolution_m <= MAX_CELLS_PER_SIDE)
+        {
+            return bad(
+                "size_m",
+                format!(
+                    "must be positive and at most {MAX_CELLS_PER_SIDE} cells ({} m at {} m per \
+                     cell), got {}",
+                    MAX_CELLS_PER_SIDE * self.resolution_m,
+                    self.resolution_m,
+                    self.size_m
                 ),
             );
         }
@@ -209,8 +235,11 @@ pub struct ObstacleMap {
     col_z: Vec<f32>,
     /// The sampled depths of one row (for strides above 1).
     row_samples: Vec<f32>,
-    /// Obstacle cell of each sampled pixel of one row (`u32::MAX`: none).
+    /// Obstacle cell (`y << 16 | x`) of each sampled pixel of one row that the pixel above did
+    /// not already mark (`NO_CELL`: none).
     row_cells: Vec<u32>,
+    /// Obstacle cell of each sampled pixel of the row above (`NO_CELL`: none).
+    above_cells: Vec<u32>,
     /// Per ray: the smallest squared horizontal distance of an obstacle point, m^2.
     obstacle_min_sq_m2: Vec<f32>,
     /// Per ray: the largest squared horizontal distance of any valid point, m^2.
@@ -222,6 +251,105 @@ pub struct ObstacleMap {
     pockets: PocketSizer,
     coverage: CoverageHistory,
     frames: u64,
+}
+
+/// The per-frame, per-row terms of back-projecting one image row (odometry frame, f32).
+struct RowTerms {
+    /// `y_axis * ray_y + z_axis` of the row: the row's share of every pixel's ray direction.
+    base: [f32; 3],
+    /// Camera height above the floor, metres.
+    cam_z_m: f32,
+    /// The camera in grid coordinates (cells, fractional).
+    camera_cell: [f32; 2],
+    /// Cells per metre.
+    inv_resolution: f32,
+    min_depth_m: f32,
+    max_depth_m: f32,
+    /// Readings at or beyond this are "no return", metres.
+    no_return_m: f32,
+    /// Lowest and highest obstacle point above the floor, metres.
+    obstacle_band_m: [f32; 2],
+    /// Width and height of the grid, cells.
+    grid_cells: [f32; 2],
+}
+
+/// "No obstacle cell" in [`backproject_row`]'s output (cells are `y << 16 | x`, and no map
+/// has 65,535 cells a side).
+const NO_CELL: u32 = u32::MAX;
+
+/// Back-projects the sampled depths of one row: raises each ray's reach, lowers its nearest
+/// obstacle, and writes each pixel's obstacle cell (`y << 16 | x`) to `cells` unless the
+/// pixel above (`above_cells`, then replaced by this row's) had the same one (`NO_CELL`:
+/// none).
+///
+/// Branch-free over equal-length slices, so that the compiler vectorises it.
+fn backproject_row(
+    t: &RowTerms,
+    depth_m: &[f32],
+    columns: [&[f32]; 3],
+    reach_max_sq_m2: &mut [f32],
+    obstacle_min_sq_m2: &mut [f32],
+    cells: &mut [u32],
+    above_cells: &mut [u32],
+) {
+    let n = depth_m
+        .len()
+        .min(columns[0].len())
+        .min(columns[1].len())
+        .min(columns[2].len())
+        .min(reach_max_sq_m2.len())
+        .min(obstacle_min_sq_m2.len())
+        .min(cells.len())
+        .min(above_cells.len());
+    let (depth_m, col_x, col_y, col_z) = (
+        &depth_m[..n],
+        &columns[0][..n],
+        &columns[1][..n],
+        &columns[2][..n],
+    );
+    let (reach, obstacle, cells, above) = (
+        &mut reach_max_sq_m2[..n],
+        &mut obstacle_min_sq_m2[..n],
+        &mut cells[..n],
+        &mut above_cells[..n],
+    );
+    let [bx, by, bz] = t.base;
+    let [cam_gx, cam_gy] = t.camera_cell;
+    let [h_lo, h_hi] = t.obstacle_band_m;
+    let [gw_f, gh_f] = t.grid_cells;
+    for i in 0..n {
+        let z = depth_m[i];
+        // NaN fails every comparison: neither valid nor an obstacle.
+        let valid = z > t.min_depth_m;
+        let z_used = if valid { z.min(t.max_depth_m) } else { 0.0 };
+        let dx = (bx + col_x[i]) * z_used;
+        let dy = (by + col_y[i]) * z_used;
+        let pz = t.cam_z_m + (bz + col_z[i]) * z_used;
+        let horiz_sq = dx * dx + dy * dy;
+        reach[i] = reach[i].max(horiz_sq);
+        let is_obstacle = valid & (z < t.no_return_m) & (pz >= h_lo) & (pz <= h_hi);
+        let nearer = is_obstacle & (horiz_sq < obstacle[i]);
+        obstacle[i] = if nearer { horiz_sq } else { obstacle[i] };
+        let gx = cam_gx + dx * t.inv_resolution;
+        let gy = cam_gy + dy * t.inv_resolution;
+        let on_map = (gx >= 0.0) & (gy >= 0.0) & (gx < gw_f) & (gy < gh_f);
+        let (gx, gy) = if on_map { (gx, gy) } else { (0.0, 0.0) };
+        // A cell as `y << 16 | x`: shifts vectorise where a 32-bit multiply does not.
+        let cell = ((floor_small(gy) as u32) << 16) | floor_small(gx) as u32;
+        let cell = if is_obstacle & on_map { cell } else { NO_CELL };
+        cells[i] = if cell == above[i] { NO_CELL } else { cell };
+        above[i] = cell;
+    }
+}
+
+/// `x.floor()` as an integer for `0 <= x < 2^22`, without the saturating float-to-int cast
+/// (which the compiler does not vectorise): adding 1.5 * 2^23 rounds `x` to the nearest
+/// integer in the low bits of the sum, and one comparison turns that into the floor.
+#[inline(always)]
+fn floor_small(x: f32) -> i32 {
+    const SHIFT: f32 = 12_582_912.0; // 1.5 * 2^23: spacing of f32 values is 1 from here on.
+    let nearest = ((x + SHIFT).to_bits() as i32).wrapping_sub(SHIFT.to_bits() as i32);
+    nearest - i32::from(nearest as f32 > x)
 }
 
 fn disc_offsets(radius_cells: f64) -> Vec<(i32, i32)> {
@@ -260,6 +388,7 @@ impl ObstacleMap {
             col_z: Vec::new(),
             row_samples: Vec::new(),
             row_cells: Vec::new(),
+            above_cells: Vec::new(),
             obstacle_min_sq_m2: Vec::new(),
             reach_max_sq_m2: Vec::new(),
             view: FrameView::empty(geometry),
@@ -519,6 +648,8 @@ impl ObstacleMap {
         let (gw_f, gh_f) = (gw as f32, gh as f32);
         let data = depth.as_raw_m();
         let mut obstacle_rect: Option<CellRect> = None;
+        self.above_cells.clear();
+        self.above_cells.resize(rays, NO_CELL);
         for v in (0..h_px).step_by(stride) {
             let ry = (v as f64 + 0.5 - k.cy_px) / k.fy_px;
             let base = ay * ry + az;
@@ -534,49 +665,46 @@ impl ObstacleMap {
                 &self.row_samples
             };
             self.row_cells.clear();
-            self.row_cells.resize(samples.len(), u32::MAX);
-            let columns = self.col_x.iter().zip(self.col_y.iter()).zip(&self.col_z);
-            let per_ray = self
-                .reach_max_sq_m2
-                .iter_mut()
-                .zip(self.obstacle_min_sq_m2.iter_mut())
-                .zip(self.row_cells.iter_mut());
-            for ((&z, ((&cx, &cy), &cz)), ((reach, obstacle), cell)) in
-                samples.iter().zip(columns).zip(per_ray)
-            {
-                // NaN fails every comparison: neither valid nor an obstacle.
-                let valid = z > min_depth;
-                let z_used = if valid { z.min(max_depth) } else { 0.0 };
-                let dx = (bx + cx) * z_used;
-                let dy = (by + cy) * z_used;
-                let pz = cam_z + (bz + cz) * z_used;
-                let horiz_sq = dx * dx + dy * dy;
-                *reach = if horiz_sq > *reach { horiz_sq } else { *reach };
-                let is_obstacle = valid && z < no_return_m && pz >= h_lo && pz <= h_hi;
-                if is_obstacle && horiz_sq < *obstacle {
-                    *obstacle = horiz_sq;
-                }
-                let gx = cam_gx + dx * inv_res;
-                let gy = cam_gy + dy * inv_res;
-                let on_map = gx >= 0.0 && gy >= 0.0 && gx < gw_f && gy < gh_f;
-                // Truncation is the floor here: both are non-negative.
-                *cell = if is_obstacle && on_map {
-                    (gy as u32) * gw + gx as u32
-                } else {
-                    u32::MAX
-                };
-            }
-            let mut last = u32::MAX;
+            self.row_cells.resize(samples.len(), NO_CELL);
+            let terms = RowTerms {
+                base: [bx, by, bz],
+                cam_z_m: cam_z,
+                camera_cell: [cam_gx, cam_gy],
+                inv_resolution: inv_res,
+                min_depth_m: min_depth,
+                max_depth_m: max_depth,
+                no_return_m,
+                obstacle_band_m: [h_lo, h_hi],
+                grid_cells: [gw_f, gh_f],
+            };
+            backproject_row(
+                &terms,
+                samples,
+                [&self.col_x, &self.col_y, &self.col_z],
+                &mut self.reach_max_sq_m2,
+                &mut self.obstacle_min_sq_m2,
+                &mut self.row_cells,
+                &mut self.above_cells,
+            );
+            let mut last = NO_CELL;
             let cells = std::mem::take(&mut self.row_cells);
-            for &i in &cells {
-                if i == u32::MAX || i == last {
+            // Most of a row marks nothing new (floor, or a wall column the row above marked):
+            // skip such runs of pixels whole.
+            const RUN: usize = 16;
+            for run in cells.chunks(RUN) {
+                if run.iter().all(|&i| i == NO_CELL) {
                     continue;
                 }
-                last = i;
-                let (cx, cy) = (i % gw, i / gw);
-                if self.mark_obstacle(cx as i64, cy as i64) {
-                    let r = CellRect::of_cell(CellIndex::new(cx, cy));
-                    obstacle_rect = Some(obstacle_rect.map_or(r, |a| a.union(&r)));
+                for &i in run {
+                    if i == NO_CELL || i == last {
+                        continue;
+                    }
+                    last = i;
+                    let (cx, cy) = (i & 0xffff, i >> 16);
+                    if self.mark_obstacle(cx as i64, cy as i64) {
+                        let r = CellRect::of_cell(CellIndex::new(cx, cy));
+                        obstacle_rect = Some(obstacle_rect.map_or(r, |a| a.union(&r)));
+                    }
                 }
             }
             self.row_cells = cells;
@@ -782,6 +910,40 @@ mod tests {
 
     fn intrinsics() -> CameraIntrinsics {
         CameraIntrinsics::from_hfov(160, 120, 79f64.to_radians())
+    }
+
+    #[test]
+    fn floor_small_is_the_floor_on_the_whole_grid_range() {
+        let mut values = vec![
+            0.0f32, 0.49999997, 0.5, 0.50000006, 1.0, 2.5, 3.5, 16_383.999,
+        ];
+        for k in [1u32, 2, 3, 1000, 2199, 16_383, (1 << 22) - 1] {
+            let c = k as f32;
+            values.extend([
+                c,
+                c.next_down(),
+                c.next_up(),
+                c + 0.5,
+                (c + 0.5).next_down(),
+            ]);
+        }
+        // A dense sweep of fractions across a few cells.
+        values.extend((0..40_000).map(|i| i as f32 * 0.000_25));
+        for x in values {
+            assert_eq!(floor_small(x), x.floor() as i32, "x = {x}");
+        }
+    }
+
+    #[test]
+    fn a_map_of_too_many_cells_per_side_is_an_error() {
+        let config = ObstacleMapConfig {
+            resolution_m: 0.01,
+            size_m: 1000.0,
+            ..Default::default()
+        };
+        let err = config.validate().unwrap_err().to_string();
+        assert!(err.contains("size_m") && err.contains("16384"), "{err}");
+        assert!(ObstacleMap::new(config).is_err());
     }
 
     #[test]
