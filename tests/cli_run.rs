@@ -315,3 +315,79 @@ fn run_writes_the_episode_as_a_video_of_one_frame_per_step() {
     assert!(!r.status.success());
     assert!(text(&r).contains("--video"), "{}", text(&r));
 }
+
+#[test]
+fn run_writes_a_step_timeline_of_every_layer() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let timeline = dir.path().join("timeline");
+    let config = dir.path().join("c.toml");
+    std::fs::write(&config, "[world]\nmax_steps = 30\n").unwrap();
+    let r = sain(&[
+        "--config",
+        config.to_str().unwrap(),
+        "run",
+        "--index",
+        "2",
+        "--timeline",
+        timeline.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let t = text(&r);
+    assert!(r.status.success(), "{t}");
+    let record = read_json(&out.join("episode.json"));
+    let steps = record["metrics"]["steps"].as_u64().unwrap();
+    let questions = record["dialogue"].as_array().unwrap().len() as u64;
+    let index = std::fs::read_to_string(timeline.join("timeline.jsonl")).unwrap();
+    let lines: Vec<serde_json::Value> = index
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(lines[0]["format"], "sain-timeline");
+    let mut agent_steps = std::collections::BTreeSet::new();
+    let mut entities = std::collections::BTreeSet::new();
+    let arrays_len = std::fs::metadata(timeline.join("timeline.bin"))
+        .unwrap()
+        .len();
+    for line in &lines[1..] {
+        if let Some(step) = line["step"]["agent_step"].as_u64() {
+            agent_steps.insert(step);
+        }
+        entities.insert(line["entity"].as_str().unwrap().to_string());
+        for spec in line["arrays"]
+            .as_object()
+            .into_iter()
+            .flat_map(|a| a.values())
+        {
+            let end = spec["offset"].as_u64().unwrap() + spec["bytes"].as_u64().unwrap();
+            assert!(end <= arrays_len, "{spec}");
+        }
+    }
+    assert_eq!(agent_steps.len() as u64, steps + questions);
+    for entity in [
+        "camera/rgb",
+        "camera/depth",
+        "map/obstacles",
+        "map/value",
+        "map/frontiers",
+        "map/trajectory",
+        "dialogue",
+        "agent/status",
+    ] {
+        assert!(entities.contains(entity), "{entity} not in {entities:?}");
+    }
+    assert!(t.contains(&format!("({} steps,", steps + questions)), "{t}");
+
+    // A folder that cannot be made is named, and nothing is run.
+    let blocker = dir.path().join("file");
+    std::fs::write(&blocker, "x").unwrap();
+    let bad = blocker.join("timeline");
+    let r = sain(&["run", "--index", "2", "--timeline", bad.to_str().unwrap()]);
+    assert!(!r.status.success());
+    assert!(
+        text(&r).contains("--timeline") && text(&r).contains("file"),
+        "{}",
+        text(&r)
+    );
+}

@@ -166,5 +166,14 @@ def eval_set(name: str) -> List[Episode]:
 
 def load(path: Union[str, os.PathLike]) -> List[Episode]: ...
 def save(path: Union[str, os.PathLike], episodes: Sequence[Episode]) -> None: ...
-def run_native(episode: Episode, variant: str = "sain-d", config: Settings = None) -> Dict[str, Any]:
-    """The episode run without Python in the loop: ``log``, ``metrics``, ``model_calls``, ``actions``."""
+def run_native(
+    episode: Episode,
+    variant: str = "sain-d",
+    config: Settings = None,
+    *,
+    timeline: Optional[Union[str, os.PathLike]] = None,
+) -> Dict[str, Any]:
+    """The episode run without Python in the loop: ``log``, ``metrics``, ``model_calls``, ``actions``.
+
+    With ``timeline``, also writes the step timeline to that folder (:mod:`sain_nav.timeline`
+    turns it into a rerun recording)."""

@@ -27,6 +27,7 @@ use sain_eval::model_set::ModelSource;
 use sain_eval::oracle::{OracleKind, OracleSource, TerminalOracle};
 use sain_eval::outcome::{score_log, ScoredEpisode};
 use sain_eval::pictures::{draw_agent_maps, draw_ground_truth, EpisodeVideo, PictureTitle};
+use sain_eval::timeline::EpisodeTimeline;
 use sain_eval::SuccessConfig;
 use sain_sim::episode::{generate_episodes, read_episodes, Episode};
 use sain_types::QuestionKind;
@@ -72,6 +73,11 @@ pub struct RunArgs {
     /// map with frontier scores, candidates and corridors, and the question and answer.
     #[arg(long, value_name = "FILE.gif")]
     pub video: Option<PathBuf>,
+    /// Also write the step timeline to DIR (every layer of every step: frames, detections,
+    /// maps, frontier scores with their factors, corridors, dialogue), for rerun: `python -m
+    /// sain_nav.timeline DIR -o episode.rrd`, then `rerun episode.rrd`.
+    #[arg(long, value_name = "DIR")]
+    pub timeline: Option<PathBuf>,
     /// Who answers the questions, instead of the config's `[oracle] kind`: `rules` (the
     /// world's), `http` (the LLM of `[oracle.http]`) or `human` (you: each question is
     /// shown with the agent's view saved as OUT/question_NN.png, and you type the answer).
@@ -212,6 +218,14 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
         None => None,
     };
     let mut video_error = None;
+    let mut timeline = match &args.timeline {
+        Some(dir) => Some(
+            EpisodeTimeline::create(dir, &format!("{} {}", preset.label, episode.episode_id))
+                .context("--timeline")?,
+        ),
+        None => None,
+    };
+    let mut timeline_error = None;
     let run = run_agent_watched(
         &episode,
         agent_config,
@@ -222,11 +236,17 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
             if let (Some(v), None) = (video.as_mut(), &video_error) {
                 video_error = v.add_step(step).err();
             }
+            if let (Some(t), None) = (timeline.as_mut(), &timeline_error) {
+                timeline_error = t.add_step(step).err();
+            }
         },
     )
     .with_context(|| format!("running {} on {}", args.variant, episode.episode_id))?;
     if let Some(error) = video_error {
         return Err(error).context("writing the --video");
+    }
+    if let Some(error) = timeline_error {
+        return Err(error).context("writing the --timeline");
     }
     let wall_time_s = started.elapsed().as_secs_f64();
     let scored = score_log(&episode.episode_id, &run.log, &SuccessConfig::default())
@@ -272,6 +292,10 @@ pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
     if let (Some(v), Some(path)) = (video, &args.video) {
         let frames = v.finish().context("writing the --video")?;
         outln!("  {} ({frames} frames)", path.display());
+    }
+    if let (Some(t), Some(dir)) = (timeline, &args.timeline) {
+        let (steps, items) = t.finish().context("writing the --timeline")?;
+        outln!("  {} ({steps} steps, {items} items)", dir.display());
     }
     if args.trace {
         let trace_path = args.out.join("trace.jsonl");

@@ -111,8 +111,26 @@ pub fn run_variant(
     world: &WorldConfig,
     options: &RunOptions,
 ) -> Result<AgentRun, AgentRunError> {
+    run_variant_watched(episode, variant, world, options, &mut |_| {})
+}
+
+/// [`run_variant`], calling `watch` after every step (for videos and timelines).
+pub fn run_variant_watched(
+    episode: &Episode,
+    variant: &str,
+    world: &WorldConfig,
+    options: &RunOptions,
+    watch: &mut dyn FnMut(&StepView),
+) -> Result<AgentRun, AgentRunError> {
     let source = ModelSource::builtin_with(&options.perception);
-    run_agent_with(episode, preset_config(variant)?, world, &source, options)
+    run_agent_watched(
+        episode,
+        preset_config(variant)?,
+        world,
+        &source,
+        options,
+        watch,
+    )
 }
 
 /// Runs `episode` with an agent built from `config` and the built-in models.

@@ -22,6 +22,7 @@ pub mod run_lock;
 pub mod shard;
 #[cfg(test)]
 mod test_support;
+pub mod timeline;
 
 pub use metrics::{
     aggregate, bootstrap_ci, episode_metrics, failure_table, msp, AggregateMetrics, EpisodeMetrics,

@@ -6,10 +6,11 @@ use std::sync::{Arc, Mutex};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use sain_eval::agent_run::{builtin_models, run_variant, RunOptions};
+use sain_eval::agent_run::{builtin_models, run_variant, run_variant_watched, RunOptions};
 use sain_eval::eval_set::EvalSet;
 use sain_eval::metrics::SuccessConfig;
 use sain_eval::outcome::score_log;
+use sain_eval::timeline::EpisodeTimeline;
 use sain_perception_sim::{FrameTruth, SimPerception, SimPerceptionConfig};
 use sain_sim::episode::{
     generate_episodes, read_episodes, write_episodes, Episode, EpisodeGeneratorConfig,
@@ -461,14 +462,16 @@ impl PyEnv {
 }
 
 /// Runs `episode` natively (no Python in the loop) with the preset `variant`, as `sain run`
-/// does: returns `{"log", "metrics", "model_calls", "actions"}`.
+/// does: returns `{"log", "metrics", "model_calls", "actions"}`. With `timeline`, also
+/// writes the step timeline to that folder (see `sain_nav.timeline`).
 #[pyfunction]
-#[pyo3(signature = (episode, variant = "sain-d", config = None))]
+#[pyo3(signature = (episode, variant = "sain-d", config = None, *, timeline = None))]
 pub fn run_native<'py>(
     py: Python<'py>,
     episode: PyRef<'_, PyEpisode>,
     variant: &str,
     config: Option<Bound<'py, PyAny>>,
+    timeline: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let config = world_config(config.as_ref())?;
     let episode = episode.episode.clone();
@@ -477,8 +480,29 @@ pub fn run_native<'py>(
         ..RunOptions::default()
     };
     let run = py
-        .detach(|| run_variant(&episode, variant, &config, &options))
-        .map_err(|e| SainError::new_err(e.to_string()))?;
+        .detach(|| -> Result<_, String> {
+            let Some(dir) = &timeline else {
+                return run_variant(&episode, variant, &config, &options)
+                    .map_err(|e| e.to_string());
+            };
+            let title = format!("{variant} {}", episode.episode_id);
+            let mut writer = EpisodeTimeline::create(dir, &title).map_err(|e| e.to_string())?;
+            let mut failed = None;
+            let run = run_variant_watched(&episode, variant, &config, &options, &mut |step| {
+                if failed.is_none() {
+                    failed = writer.add_step(step).err();
+                }
+            })
+            .map_err(|e| e.to_string())?;
+            if let Some(e) = failed {
+                return Err(format!("writing the timeline: {e}"));
+            }
+            writer
+                .finish()
+                .map_err(|e| format!("writing the timeline: {e}"))?;
+            Ok(run)
+        })
+        .map_err(SainError::new_err)?;
     let scored = score_log(&episode.episode_id, &run.log, &SuccessConfig::default())
         .map_err(|e| SainError::new_err(e.to_string()))?;
     let out = PyDict::new(py);

@@ -161,6 +161,7 @@ impl CandidateTracker {
                 gate_accepted: None,
                 entropy_nats: None,
                 candidate: None,
+                box_px: Some(det.box_px),
             };
             if let Some(gate_config) = &config.gate {
                 let answer = match models.vlm.verify_region(

@@ -1,7 +1,7 @@
 //! The typed trace of one agent step: what it saw, decided and why.
 
 use glam::DVec2;
-use sain_models::CandidateLabel;
+use sain_models::{CandidateLabel, PixelBox};
 use sain_types::{Action, QuestionKind};
 use serde::{Deserialize, Serialize};
 
@@ -40,6 +40,9 @@ pub struct ProposalTrace {
     pub entropy_nats: Option<f64>,
     /// The candidate it was associated with.
     pub candidate: Option<ObjectId>,
+    /// The detector's box, pixels.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub box_px: Option<PixelBox>,
 }
 
 /// A verification of a candidate.
