@@ -457,48 +457,28 @@ impl StepRecorder {
         }
 
         // Corridors, M_route and H_t.
-        let sessions = maps.route.sessions();
-        let item = TimelineItem::Strips {
-            strips: sessions
-                .iter()
-                .map(|s| {
-                    s.corridor
-                        .centreline_in_odom_m
-                        .iter()
-                        .map(|p| px(*p))
-                        .collect()
-                })
-                .collect(),
-            colours: vec![ROUTE_RGB; sessions.len()],
-            labels: sessions
-                .iter()
-                .map(|s| {
-                    let state = if s.is_completed() { "done" } else { "active" };
-                    format!("route session {} ({state})", s.id.0)
-                })
-                .collect(),
-            radius_px: 1.0,
-        };
+        let route: Vec<_> = maps
+            .route
+            .sessions()
+            .iter()
+            .map(|s| {
+                let state = if s.is_completed() { "done" } else { "active" };
+                let label = format!("route session {} ({state})", s.id.0);
+                (s.corridor.centreline_in_odom_m.as_slice(), label)
+            })
+            .collect();
+        let item = corridor_strips(&geometry, &route, ROUTE_RGB, 1.0);
         self.log_grid(sink, "map/corridors/route", item)?;
-        let history = maps.route.history_corridors();
-        let item = TimelineItem::Strips {
-            strips: history
-                .iter()
-                .map(|h| {
-                    h.corridor
-                        .centreline_in_odom_m
-                        .iter()
-                        .map(|p| px(*p))
-                        .collect()
-                })
-                .collect(),
-            colours: vec![HISTORY_RGB; history.len()],
-            labels: history
-                .iter()
-                .map(|h| format!("history of session {}", h.session.0))
-                .collect(),
-            radius_px: 1.3,
-        };
+        let history: Vec<_> = maps
+            .route
+            .history_corridors()
+            .iter()
+            .map(|h| {
+                let label = format!("history of session {}", h.session.0);
+                (h.corridor.centreline_in_odom_m.as_slice(), label)
+            })
+            .collect();
+        let item = corridor_strips(&geometry, &history, HISTORY_RGB, 1.3);
         self.log_grid(sink, "map/corridors/history", item)?;
         if maps.route_mask.has_corridor() {
             let mask = &maps.route_mask;
@@ -596,6 +576,24 @@ impl StepRecorder {
 pub fn map_px(geometry: &GridGeometry, point_in_odom_m: DVec2) -> [f32; 2] {
     let c = (point_in_odom_m - geometry.origin_in_odom_m) / geometry.resolution_m;
     [c.x as f32, (f64::from(geometry.height_cells) - c.y) as f32]
+}
+
+/// Corridor centrelines (odometry frame) with their labels, as strips of one colour.
+fn corridor_strips(
+    geometry: &GridGeometry,
+    corridors: &[(&[DVec2], String)],
+    colour: Rgb,
+    radius_px: f32,
+) -> TimelineItem {
+    TimelineItem::Strips {
+        strips: corridors
+            .iter()
+            .map(|(line, _)| line.iter().map(|p| map_px(geometry, *p)).collect())
+            .collect(),
+        colours: vec![colour; corridors.len()],
+        labels: corridors.iter().map(|(_, l)| l.clone()).collect(),
+        radius_px,
+    }
 }
 
 /// The values of `cell_value` over a window, row-major from the top row.
