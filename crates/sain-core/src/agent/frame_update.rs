@@ -12,7 +12,7 @@ use super::candidates::{PerceptionFrame, PerceptionReport};
 use super::config::{AgentConfig, Policy};
 use super::episode::Episode;
 use super::sain_agent::AgentError;
-use crate::maps::{DepthFrame, MapError, RoomId, RoomLabel, TopologicalGraph};
+use crate::maps::{DepthFrame, MapError, RoomId, RoomLabel};
 
 /// What the agent believes about the rooms: label votes per room and the rooms' relevance to
 /// the target.
@@ -36,35 +36,35 @@ pub(super) fn integrate_frame(
         step_index: obs.step_index,
         source,
     };
-    ep.maps
-        .obstacles
-        .integrate(&DepthFrame {
-            depth_m: &obs.depth_m,
-            intrinsics: &obs.intrinsics,
-            odom_from_camera: &obs.odom_from_camera,
-            frame_id: obs.frame_id,
-        })
-        .map_err(map_error)?;
     let image = FrameRef::new(&obs.rgb, obs.frame_id);
     let mut errors = Vec::new();
-    if config.policy != Policy::Fbe {
+    // The value map's score of this frame (FBE keeps no value map; a failed call writes none).
+    let value_score = if config.policy == Policy::Fbe {
+        None
+    } else {
         let category = ep.dialogue.facts.category.as_deref().unwrap_or("object");
         let text = config.perception.value_prompt.replace("{c}", category);
         match models
             .perception
             .image_text_score(image, &ImageTextScoreRequest { text })
         {
-            Ok(s) => {
-                if let Some(view) = ep.maps.obstacles.last_view() {
-                    ep.maps
-                        .value
-                        .integrate(view, s.score.clamp(0.0, 1.0))
-                        .map_err(map_error)?;
-                }
+            Ok(s) => Some(s.score.clamp(0.0, 1.0)),
+            Err(e) => {
+                errors.push(format!("image_text_score: {e}"));
+                None
             }
-            Err(e) => errors.push(format!("image_text_score: {e}")),
         }
-    }
+    };
+    let frame = DepthFrame {
+        depth_m: &obs.depth_m,
+        intrinsics: &obs.intrinsics,
+        odom_from_camera: &obs.odom_from_camera,
+        frame_id: obs.frame_id,
+    };
+    ep.maps
+        .pipeline(&config.maps.graph)
+        .integrate_frame(&frame, value_score)
+        .map_err(map_error)?;
     let frame = PerceptionFrame {
         rgb: &obs.rgb,
         depth_m: &obs.depth_m,
@@ -97,16 +97,14 @@ fn refresh_structure(
     errors: &mut Vec<String>,
 ) -> Result<(), MapError> {
     ep.steps_since_refresh = 0;
-    let Some(free) = ep.maps.obstacles.navigable_window(2) else {
+    if ep
+        .maps
+        .pipeline(&config.maps.graph)
+        .refresh_structure()?
+        .is_none()
+    {
         return Ok(());
-    };
-    ep.maps.graph = Some(TopologicalGraph::build(&free, &config.maps.graph));
-    ep.maps.rooms.refresh(
-        &free,
-        ep.maps.obstacles.frontiers(),
-        ep.maps.obstacles.coverage(),
-        ep.maps.obstacles.geometry(),
-    )?;
+    }
     // Label the current room from this view (averaged over a few visits).
     let here = obs.odom_pose.position_m;
     if let Some(room) = ep.maps.rooms.room_at(here) {

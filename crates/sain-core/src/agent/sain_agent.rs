@@ -15,7 +15,8 @@ use super::question_policy::{choose_question, QuestionPlan};
 use super::trace::{Phase, QuestionTrace, StepTrace};
 use crate::control::ControlError;
 use crate::maps::{
-    MapError, ObjectId, ObjectMap, ObstacleMap, RoomMap, TopologicalGraph, ValueMap,
+    GraphConfig, MapError, MapPipeline, ObjectId, ObjectMap, ObstacleMap, RoomMap,
+    TopologicalGraph, ValueMap,
 };
 use crate::route::RouteMemory;
 use crate::scoring::{HistoryField, RouteMask};
@@ -108,6 +109,19 @@ pub struct AgentMaps {
     pub route_mask: RouteMask,
     /// History field H_t.
     pub history: HistoryField,
+}
+
+impl AgentMaps {
+    /// The map pipeline over these maps (the code path `sain maps` times).
+    pub fn pipeline<'a>(&'a mut self, graph_config: &'a GraphConfig) -> MapPipeline<'a> {
+        MapPipeline {
+            obstacles: &mut self.obstacles,
+            value: &mut self.value,
+            graph: &mut self.graph,
+            rooms: &mut self.rooms,
+            graph_config,
+        }
+    }
 }
 
 /// The SAIN agent (and, by policy, the FBE and VLFM baselines).

@@ -56,7 +56,7 @@ pub use object::{
     ObservationHistory,
 };
 pub use obstacle::{DepthFrame, ObstacleMap, ObstacleMapConfig};
-pub use pipeline::{AgentMaps, MapTimings};
+pub use pipeline::{AgentMaps, MapPipeline, MapTimings};
 pub use pocket::PocketSizer;
 pub use room::{segment_rooms, Room, RoomId, RoomLabel, RoomMap, RoomMapConfig, Segmentation};
 pub use value::ValueMap;

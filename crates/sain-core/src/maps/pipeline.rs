@@ -1,7 +1,8 @@
 //! One map pipeline: a frame goes into the obstacle/explored map with its frontiers, the
 //! value map V and the object map O; a refresh rebuilds the graph map G and the room map R
-//! from the navigable window. The agent and `sain maps` both drive their maps through
-//! [`AgentMaps`], so what `sain maps` times is what the agent runs.
+//! from the navigable window. [`MapPipeline`] is that code path over borrowed maps: the
+//! agent's maps (`SainAgent`) and [`AgentMaps`] (what `sain maps` drives) both go through it,
+//! so what `sain maps` times is what the agent runs.
 //!
 //! Every call returns the wall time it spent per map ([`MapTimings`]): a few `Instant`
 //! reads per call, nothing stored.
@@ -75,6 +76,68 @@ impl AgentMaps {
         &self.graph_config
     }
 
+    /// The pipeline over these maps.
+    pub fn pipeline(&mut self) -> MapPipeline<'_> {
+        MapPipeline {
+            obstacles: &mut self.obstacles,
+            value: &mut self.value,
+            graph: &mut self.graph,
+            rooms: &mut self.rooms,
+            graph_config: &self.graph_config,
+        }
+    }
+
+    /// See [`MapPipeline::integrate_frame`].
+    pub fn integrate_frame(
+        &mut self,
+        frame: &DepthFrame<'_>,
+        value_score: Option<f32>,
+    ) -> Result<MapTimings, MapError> {
+        self.pipeline().integrate_frame(frame, value_score)
+    }
+
+    /// Adds one detection to the object map: the candidate it joined or started (`None` if it
+    /// left no points), with the time it took.
+    pub fn integrate_detection(
+        &mut self,
+        detection: &Detection<'_>,
+    ) -> Result<(Option<ObjectId>, Duration), MapError> {
+        let started = Instant::now();
+        let id = self.objects.integrate(detection)?;
+        Ok((id, started.elapsed()))
+    }
+
+    /// See [`MapPipeline::refresh_structure`].
+    pub fn refresh_structure(&mut self) -> Result<Option<MapTimings>, MapError> {
+        self.pipeline().refresh_structure()
+    }
+
+    /// Rebuilds only the graph map G (a route answer is grounded on the current graph);
+    /// `None` while nothing is explored.
+    pub fn refresh_graph(&mut self) -> Option<Duration> {
+        let free = self.obstacles.navigable_window(2)?;
+        let started = Instant::now();
+        self.graph = Some(TopologicalGraph::build(&free, &self.graph_config));
+        Some(started.elapsed())
+    }
+}
+
+/// The maps a frame and a refresh update, borrowed from their owner: the one code path
+/// that integrates a frame and rebuilds G and R.
+pub struct MapPipeline<'a> {
+    /// Obstacle and explored map with frontiers.
+    pub obstacles: &'a mut ObstacleMap,
+    /// Value map V, on the obstacle map's grid.
+    pub value: &'a mut ValueMap,
+    /// Graph map G.
+    pub graph: &'a mut Option<TopologicalGraph>,
+    /// Room map R.
+    pub rooms: &'a mut RoomMap,
+    /// The graph map's settings.
+    pub graph_config: &'a GraphConfig,
+}
+
+impl MapPipeline<'_> {
     /// Integrates a depth frame into the obstacle/explored map (and its frontiers), then,
     /// when `value_score` is given, writes it into the value map over the frame's view.
     pub fn integrate_frame(
@@ -96,17 +159,6 @@ impl AgentMaps {
         Ok(timings)
     }
 
-    /// Adds one detection to the object map: the candidate it joined or started (`None` if it
-    /// left no points), with the time it took.
-    pub fn integrate_detection(
-        &mut self,
-        detection: &Detection<'_>,
-    ) -> Result<(Option<ObjectId>, Duration), MapError> {
-        let started = Instant::now();
-        let id = self.objects.integrate(detection)?;
-        Ok((id, started.elapsed()))
-    }
-
     /// Rebuilds the graph map G and the room map R from the navigable window; `None` (and the
     /// maps unchanged) while nothing is explored.
     pub fn refresh_structure(&mut self) -> Result<Option<MapTimings>, MapError> {
@@ -115,7 +167,7 @@ impl AgentMaps {
         };
         let mut timings = MapTimings::default();
         let started = Instant::now();
-        self.graph = Some(TopologicalGraph::build(&free, &self.graph_config));
+        *self.graph = Some(TopologicalGraph::build(&free, self.graph_config));
         timings.graph = started.elapsed();
         let started = Instant::now();
         self.rooms.refresh(
@@ -126,15 +178,6 @@ impl AgentMaps {
         )?;
         timings.room = started.elapsed();
         Ok(Some(timings))
-    }
-
-    /// Rebuilds only the graph map G (a route answer is grounded on the current graph);
-    /// `None` while nothing is explored.
-    pub fn refresh_graph(&mut self) -> Option<Duration> {
-        let free = self.obstacles.navigable_window(2)?;
-        let started = Instant::now();
-        self.graph = Some(TopologicalGraph::build(&free, &self.graph_config));
-        Some(started.elapsed())
     }
 }
 
