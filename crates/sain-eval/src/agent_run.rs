@@ -359,3 +359,60 @@ impl crate::batch::EpisodeRunner for AgentRunner {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::eval_set::EvalSet;
+    use sain_core::maps::AgentMaps as PipelineMaps;
+    use sain_core::DepthFrame;
+
+    #[test]
+    fn the_agent_and_the_map_pipeline_build_the_same_obstacle_map() {
+        let episode = &EvalSet::Ci.generate().unwrap()[1];
+        let config = preset_config("sain-d").unwrap();
+        let maps = &config.maps;
+        let mut pipeline =
+            PipelineMaps::new(maps.obstacle, maps.object, maps.graph, maps.room).unwrap();
+        let world = WorldConfig {
+            max_steps: 60,
+            ..WorldConfig::default()
+        };
+        let mut compared = 0;
+        let mut mismatch = None;
+        run_variant_watched(
+            episode,
+            "sain-d",
+            &world,
+            &RunOptions::default(),
+            &mut |view| {
+                let obs = view.observation;
+                let agent = view.agent.maps().unwrap();
+                // The frames the agent integrated (it asks its first question before any).
+                if agent.obstacles.frame_count() == pipeline.obstacles.frame_count() {
+                    return;
+                }
+                pipeline
+                    .integrate_frame(
+                        &DepthFrame {
+                            depth_m: &obs.depth_m,
+                            intrinsics: &obs.intrinsics,
+                            odom_from_camera: &obs.odom_from_camera,
+                            frame_id: obs.frame_id,
+                        },
+                        None,
+                    )
+                    .unwrap();
+                if agent.obstacles.flags() != pipeline.obstacles.flags()
+                    || agent.obstacles.frontiers() != pipeline.obstacles.frontiers()
+                {
+                    mismatch.get_or_insert(obs.frame_id);
+                }
+                compared += 1;
+            },
+        )
+        .unwrap();
+        assert!(compared > 30, "{compared} frames");
+        assert_eq!(mismatch, None, "first differing frame");
+    }
+}
