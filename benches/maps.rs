@@ -24,12 +24,13 @@ use sain_core::{
     ObstacleMap, ObstacleMapConfig, RoomMap, RoomMapConfig, TopologicalGraph, ValueMap,
 };
 use sain_eval::agent_run::builtin_models;
+use sain_eval::frames_tour::tour_action;
 use sain_models::ops::{DetectionRequest, SegmentationRequest};
 use sain_models::FrameRef;
 use sain_perception_sim::{FrameTruth, SimPerceptionConfig};
 use sain_sim::episode::generate::{generate_episodes, EpisodeGeneratorConfig};
 use sain_sim::world::{EpisodeWorld, WorldConfig};
-use sain_types::{Action, CameraIntrinsics, DepthImage, Pose2};
+use sain_types::{CameraIntrinsics, DepthImage, Pose2};
 
 fn main() {
     divan::main();
@@ -180,25 +181,6 @@ struct Tour {
     intrinsics: CameraIntrinsics,
     frames: Vec<WorldFrame>,
     detections: Vec<WorldDetection>,
-}
-
-/// The tour of `sain frames`: 12 left turns, the shortest path to the goal, 12 left turns.
-fn tour_action(world: &EpisodeWorld, step: usize) -> Option<Action> {
-    const SPIN: usize = 12;
-    if step < SPIN {
-        return Some(Action::TurnLeft);
-    }
-    if let Some(action) = world.shortest_path_action(0.2) {
-        return Some(action);
-    }
-    let turned = world
-        .log()
-        .trajectory
-        .windows(2)
-        .rev()
-        .take_while(|w| w[0].position_m == w[1].position_m)
-        .count();
-    (turned < SPIN).then_some(Action::TurnLeft)
 }
 
 fn tours() -> &'static [Tour] {

@@ -112,39 +112,7 @@ pub fn available_memory_bytes() -> Option<u64> {
 /// The largest config file read, bytes (MAX_CONFIG_BYTES).
 pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
 
-/// Reads a file of at most `max_bytes` bytes (`setting` names the bound in the error), never
-/// buffering more, so that a link to `/dev/zero` fails fast.
-pub fn read_bounded_bytes(path: &Path, max_bytes: u64, setting: &str) -> Result<Vec<u8>> {
-    use std::io::Read as _;
-    let file =
-        std::fs::File::open(path).with_context(|| format!("cannot open {}", path.display()))?;
-    let mut bytes = Vec::new();
-    file.take(max_bytes.saturating_add(1))
-        .read_to_end(&mut bytes)
-        .with_context(|| format!("cannot read {}", path.display()))?;
-    if bytes.len() as u64 > max_bytes {
-        bail!(
-            "{} is larger than {max_bytes} bytes ({setting})",
-            path.display()
-        );
-    }
-    Ok(bytes)
-}
-
-/// Reads a UTF-8 text file of at most `max_bytes` bytes (`setting` names the bound in the
-/// error), never buffering more, so that a link to `/dev/zero` fails fast.
-pub fn read_bounded_text(path: &Path, max_bytes: u64, setting: &str) -> Result<String> {
-    let bytes = read_bounded_bytes(path, max_bytes, setting)?;
-    let bytes = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&bytes);
-    String::from_utf8(bytes.to_vec()).map_err(|e| {
-        let at = e.utf8_error().valid_up_to();
-        let line = bytes
-            .get(..at)
-            .map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
-            + 1;
-        anyhow::anyhow!("{}:{line}: not UTF-8 text", path.display())
-    })
-}
+pub use sain_eval::bounded_file::read_bounded_text;
 
 #[cfg(test)]
 mod tests {

@@ -2,10 +2,8 @@
 
 #[macro_use]
 mod output;
-mod canvas;
 mod commands;
 mod config;
-mod frames_folder;
 mod images;
 mod models_config;
 

@@ -3,13 +3,14 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::{Args, ValueEnum};
+use sain_eval::frames_folder::FramesWriter;
+use sain_eval::frames_tour::export_frames;
 use sain_sim::world::EpisodeWorld;
 use sain_types::Action;
 
 use crate::config::SainConfig;
-use crate::frames_folder::FramesWriter;
 
 /// Which masks to export beside each frame.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -60,68 +61,17 @@ pub fn run(args: &FramesArgs, config: &SainConfig) -> Result<()> {
         ),
         None => None,
     };
-    let mut observation = world.reset();
-    let mut written = 0usize;
-    let mut step = 0usize;
-    loop {
-        writer
-            .write(&observation, &masks(&world, args.masks))
-            .with_context(|| format!("writing frame {written} to {}", args.out.display()))?;
-        written += 1;
-        if written >= args.max_frames || world.is_done() {
-            break;
-        }
-        let next = match &given {
-            Some(actions) => actions.get(step).cloned(),
-            None => tour_action(&world, step),
-        };
-        step += 1;
-        let Some(action) = next else { break };
-        if action == Action::Stop {
-            break;
-        }
-        observation = world.step(&action)?.observation;
-    }
+    let written = export_frames(
+        &mut world,
+        &mut writer,
+        given.as_deref(),
+        args.max_frames,
+        args.masks == MaskSource::TargetCategory,
+    )?;
     outln!(
         "wrote {written} frames of episode {} to {}",
         episode.episode_id,
         args.out.display()
     );
     Ok(())
-}
-
-/// The tour: 12 left turns, then towards the goal along the shortest path, then 12 turns.
-fn tour_action(world: &EpisodeWorld, step: usize) -> Option<Action> {
-    const SPIN: usize = 12;
-    if step < SPIN {
-        return Some(Action::TurnLeft);
-    }
-    if let Some(action) = world.shortest_path_action(0.2) {
-        return Some(action);
-    }
-    // At the goal: one more spin, counted from when the goal was reached.
-    let turned = world
-        .log()
-        .trajectory
-        .windows(2)
-        .rev()
-        .take_while(|w| w[0].position_m == w[1].position_m)
-        .count();
-    (turned < SPIN).then_some(Action::TurnLeft)
-}
-
-fn masks(world: &EpisodeWorld, source: MaskSource) -> Vec<(String, Vec<bool>)> {
-    if source == MaskSource::None {
-        return Vec::new();
-    }
-    let category = world.episode().target_category;
-    let ids = world.frame().instance_ids.as_raw();
-    let mut out = Vec::new();
-    for object in world.house().objects_of(category) {
-        let mask: Vec<bool> = ids.iter().map(|&id| id == object.id.0).collect();
-        if mask.iter().filter(|&&m| m).count() >= 50 {
-            out.push((category.name().to_string(), mask));
-        }
-    }
-    out
 }

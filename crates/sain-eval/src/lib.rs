@@ -6,10 +6,15 @@ pub mod outcome;
 pub mod pictures;
 
 pub mod batch;
+pub mod bounded_file;
 pub mod eval_set;
+pub mod frames_folder;
+pub mod frames_tour;
 pub mod manifest;
+pub mod maps_from_frames;
 pub mod merge;
 pub mod model_set;
+pub mod npy;
 pub mod oracle;
 pub mod plot;
 pub mod preset;
