@@ -13,6 +13,7 @@ pub mod frames_tour;
 pub mod manifest;
 pub mod maps_from_frames;
 pub mod merge;
+pub mod model_calls;
 pub mod model_set;
 pub mod npy;
 pub mod oracle;
