@@ -7,6 +7,7 @@ pub mod pictures;
 
 pub mod batch;
 pub mod bounded_file;
+pub mod episode_stats;
 pub mod eval_set;
 pub mod frames_folder;
 pub mod frames_tour;
