@@ -3,18 +3,12 @@
 //! some episodes.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
-use serde::Serialize;
 
-use sain_perception_sim::stats::{band_label, measure_frame, BandCounts, PerceptionStats};
-use sain_perception_sim::{FrameTruth, SimPerception};
+use sain_eval::perception_stats::{measure_perception, PerceptionStatsReport};
 use sain_sim::episode::read_episodes;
-use sain_sim::world::EpisodeWorld;
-use sain_sim::Category;
-use sain_types::Action;
 
 use crate::config::SainConfig;
 
@@ -55,50 +49,6 @@ pub fn run(command: &PerceptionCommand, config: &SainConfig) -> Result<()> {
     }
 }
 
-/// One band of the report.
-#[derive(Debug, Serialize)]
-struct BandReport {
-    band: String,
-    counts: BandCounts,
-    precision: Option<f64>,
-    recall: Option<f64>,
-    attribute_accuracy: Option<f64>,
-    room_accuracy: Option<f64>,
-    exact_copy_share: Option<f64>,
-}
-
-/// The JSON report.
-#[derive(Debug, Serialize)]
-struct StatsReport {
-    episodes: usize,
-    frames: usize,
-    detector_queries: usize,
-    seed: u64,
-    bands: Vec<BandReport>,
-    total: BandReport,
-}
-
-fn band_report(band: String, counts: BandCounts) -> BandReport {
-    BandReport {
-        band,
-        precision: counts.precision(),
-        recall: counts.recall(),
-        attribute_accuracy: counts.attribute_accuracy(),
-        room_accuracy: counts.room_accuracy(),
-        exact_copy_share: counts.exact_copy_share(),
-        counts,
-    }
-}
-
-/// The tour: 12 left turns, then towards the goal along the shortest path.
-fn tour_action(world: &EpisodeWorld, step: usize) -> Option<Action> {
-    const SPIN: usize = 12;
-    if step < SPIN {
-        return Some(Action::TurnLeft);
-    }
-    world.shortest_path_action(0.2)
-}
-
 /// Runs `sain perception stats`.
 pub fn stats(args: &StatsArgs, config: &SainConfig) -> Result<()> {
     let episodes = read_episodes(&args.episodes)?;
@@ -106,64 +56,13 @@ pub fn stats(args: &StatsArgs, config: &SainConfig) -> Result<()> {
     if let Some(seed) = args.seed {
         perception_config.seed = seed;
     }
-    let mut total = PerceptionStats::default();
-    let (mut frames, mut queries, mut used) = (0usize, 0usize, 0usize);
-    for episode in episodes.iter().take(args.count) {
-        used += 1;
-        let mut world = EpisodeWorld::new(episode, &config.world)?;
-        let backend = SimPerception::new(
-            Arc::clone(world.house()),
-            config.world.camera,
-            perception_config.clone(),
-        )
-        .context("invalid [models.builtin_perception] settings")?;
-        let mut observation = world.reset();
-        for step in 0..args.frames_per_episode {
-            backend.publish(FrameTruth::new(
-                observation.frame_id,
-                world.frame(),
-                world.pose_in_world(),
-            ));
-            frames += 1;
-            // Query the target and every category in view, so misses, look-alikes and
-            // attribute mistakes of all visible objects are counted.
-            let mut categories: Vec<Category> = backend
-                .frame(observation.frame_id)?
-                .views
-                .iter()
-                .map(|v| v.category)
-                .collect();
-            categories.push(episode.target_category);
-            categories.sort_by_key(|c| c.name());
-            categories.dedup();
-            for category in categories {
-                measure_frame(&backend, observation.frame_id, category, &mut total)
-                    .with_context(|| format!("measuring episode {}", episode.episode_id))?;
-                queries += 1;
-            }
-            if step + 1 == args.frames_per_episode || world.is_done() {
-                break;
-            }
-            let Some(action) = tour_action(&world, step) else {
-                break;
-            };
-            observation = world.step(&action)?.observation;
-        }
-    }
-    let all = total.total();
-    let report = StatsReport {
-        episodes: used,
-        frames,
-        detector_queries: queries,
-        seed: perception_config.seed,
-        bands: total
-            .bands
-            .iter()
-            .enumerate()
-            .map(|(i, b)| band_report(band_label(i), *b))
-            .collect(),
-        total: band_report("all".into(), all),
-    };
+    let used = &episodes[..args.count.min(episodes.len())];
+    let report = measure_perception(
+        used,
+        &config.world,
+        &perception_config,
+        args.frames_per_episode,
+    )?;
     print_report(&report)?;
     if let Some(path) = &args.out {
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
@@ -181,7 +80,7 @@ fn ratio(x: Option<f64>) -> String {
     x.map_or("-".into(), |v| format!("{v:.3}"))
 }
 
-fn print_report(report: &StatsReport) -> Result<()> {
+fn print_report(report: &PerceptionStatsReport) -> Result<()> {
     outln!(
         "built-in perception, seed {}: {} episodes, {} frames, {} detector queries",
         report.seed,
@@ -232,15 +131,6 @@ mod tests {
     fn ratios_print_with_three_decimals() {
         assert_eq!(ratio(None), "-");
         assert_eq!(ratio(Some(0.5)), "0.500");
-        let c = BandCounts {
-            descriptions: 4,
-            exact_copies: 1,
-            rooms_compared: 2,
-            rooms_correct: 1,
-            ..BandCounts::default()
-        };
-        let r = band_report("all".into(), c);
-        assert_eq!(r.exact_copy_share, Some(0.25));
-        assert_eq!(r.room_accuracy, Some(0.5));
+        assert_eq!(ratio(Some(0.25)), "0.250");
     }
 }

@@ -18,6 +18,7 @@ pub mod model_calls;
 pub mod model_set;
 pub mod npy;
 pub mod oracle;
+pub mod perception_stats;
 pub mod plot;
 pub mod preset;
 pub mod records;
