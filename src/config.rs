@@ -1,30 +1,12 @@
-//! The one typed configuration of the tool, read from TOML.
+//! The one typed configuration of the tool ([`SainConfig`], in the library), read from
+//! TOML and printed.
 
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
-use sain_core::agent::AgentConfig;
-use sain_sim::episode::EpisodeGeneratorConfig;
-use sain_sim::world::WorldConfig;
-use serde::{Deserialize, Serialize};
+use anyhow::{Context, Result};
 
-/// Everything configurable. Every key is optional.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SainConfig {
-    /// The built-in world: camera, navigation, oracle, limits.
-    pub world: WorldConfig,
-    /// The episode generator.
-    pub episodes: EpisodeGeneratorConfig,
-    /// The model backends (`[models]`): built-in or HTTP per trait, their settings and the
-    /// failure policy.
-    pub models: crate::models_config::ModelsConfig,
-    /// The agent (`[agent]`): every parameter of the method, the paper's values by default.
-    /// A variant (`--variant`, `--variants`) is applied as overrides on top of it.
-    pub agent: AgentConfig,
-    /// Who answers the questions (`[oracle]`): the world's rules, an LLM or a person.
-    pub oracle: sain_eval::oracle::OracleSettings,
-}
+pub use sain_eval::bounded_file::read_bounded_text;
+pub use sain_eval::sain_config::{validate, SainConfig};
 
 /// Reads the configuration (defaults when `path` is `None`) and validates it.
 pub fn load(path: Option<&Path>) -> Result<SainConfig> {
@@ -40,34 +22,7 @@ pub fn load(path: Option<&Path>) -> Result<SainConfig> {
     let origin = path
         .map(|p| p.display().to_string())
         .unwrap_or_else(|| "defaults".into());
-    validate(config, &origin)
-}
-
-/// Checks every section of a parsed configuration; `origin` names where it came from.
-pub fn validate(config: SainConfig, origin: &str) -> Result<SainConfig> {
-    config
-        .world
-        .validate()
-        .with_context(|| format!("invalid [world] settings ({origin})"))?;
-    check_camera_memory(&config, available_memory_bytes())
-        .with_context(|| format!("invalid [world] settings ({origin})"))?;
-    config
-        .episodes
-        .validate()
-        .with_context(|| format!("invalid [episodes] settings ({origin})"))?;
-    config
-        .models
-        .validate()
-        .with_context(|| format!("invalid [models] settings ({origin})"))?;
-    config
-        .agent
-        .validate()
-        .with_context(|| format!("invalid [agent] settings ({origin})"))?;
-    config
-        .oracle
-        .validate()
-        .with_context(|| format!("invalid [oracle] settings ({origin})"))?;
-    Ok(config)
+    Ok(validate(config, &origin)?)
 }
 
 /// Prints the effective configuration.
@@ -79,46 +34,15 @@ pub fn print(config: &SainConfig) -> Result<()> {
     Ok(())
 }
 
-/// Bytes one camera pixel takes across the frames an episode holds at once (RGB 3, depth 4,
-/// instance ids 4, in the world's frame, the observation and the agent's copy): 3 x 11.
-pub const CAMERA_BYTES_PER_PIXEL: u64 = 33;
-
-/// Refuses a camera whose frames would not fit in `available_bytes` of memory (when known).
-pub fn check_camera_memory(config: &SainConfig, available_bytes: Option<u64>) -> Result<()> {
-    let camera = &config.world.camera;
-    let needed = u64::from(camera.width_px) * u64::from(camera.height_px) * CAMERA_BYTES_PER_PIXEL;
-    if let Some(available) = available_bytes {
-        if needed > available {
-            bail!(
-                "camera {}x{} px needs about {} MB for one episode's frames (CAMERA_BYTES_PER_PIXEL = {CAMERA_BYTES_PER_PIXEL}), more than the {} MB of memory available; lower camera.width_px/height_px",
-                camera.width_px,
-                camera.height_px,
-                needed >> 20,
-                available >> 20
-            );
-        }
-    }
-    Ok(())
-}
-
-/// Memory available to new allocations (`MemAvailable` of `/proc/meminfo`), when known.
-pub fn available_memory_bytes() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    kib.checked_mul(1024)
-}
-
 /// The largest config file read, bytes (MAX_CONFIG_BYTES).
 pub const MAX_CONFIG_BYTES: u64 = 1 << 20;
-
-pub use sain_eval::bounded_file::read_bounded_text;
 
 #[cfg(test)]
 mod tests {
     use proptest::prelude::*;
 
     use super::*;
+    use sain_eval::model_set::{BackendKind, ModelsConfig};
 
     #[test]
     fn a_bom_and_bounds_are_handled() {
@@ -200,22 +124,6 @@ mod tests {
         assert!(msg.contains("branch_radius"), "{msg}");
     }
 
-    #[test]
-    fn a_camera_too_large_for_memory_is_refused() {
-        let mut config = SainConfig::default();
-        config.world.camera.width_px = 8192;
-        config.world.camera.height_px = 8192;
-        let msg = check_camera_memory(&config, Some(1 << 30))
-            .unwrap_err()
-            .to_string();
-        assert!(
-            msg.contains("8192x8192") && msg.contains("width_px"),
-            "{msg}"
-        );
-        check_camera_memory(&SainConfig::default(), Some(1 << 30)).unwrap();
-        check_camera_memory(&config, None).unwrap();
-    }
-
     proptest! {
         #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
 
@@ -243,5 +151,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn default_is_builtin_and_round_trips_through_toml() {
+        let c = ModelsConfig::default();
+        assert_eq!(c.perception, BackendKind::Builtin);
+        c.validate().unwrap();
+        let back: ModelsConfig = toml::from_str(&toml::to_string(&c).unwrap()).unwrap();
+        assert_eq!(back, c);
+    }
+
+    #[test]
+    fn http_without_its_section_names_the_field() {
+        let c: ModelsConfig = toml::from_str("language = \"http\"\n").unwrap();
+        let e = c.validate().unwrap_err().to_string();
+        assert!(
+            e.contains("models.language") && e.contains("models.http.openai"),
+            "{e}"
+        );
+        assert!(toml::from_str::<ModelsConfig>("vlm = \"gpt\"\n").is_err());
+        // The gate and the thresholds are agent settings now ([agent.perception]).
+        assert!(toml::from_str::<ModelsConfig>("[gate]\ntau_h_nats = 0.5\n").is_err());
     }
 }

@@ -5,7 +5,6 @@ mod output;
 mod commands;
 mod config;
 mod images;
-mod models_config;
 
 use std::io::Write as _;
 use std::path::PathBuf;
