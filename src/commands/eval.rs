@@ -12,20 +12,23 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use sain_eval::agent_run::AgentRunner;
-use sain_eval::batch::{run_batch, BatchSpec, EpisodeRun, EpisodeRunner, RunError};
+use sain_eval::batch::{run_batch, BatchSpec};
 use sain_eval::eval_set::EvalSet;
 use sain_eval::manifest::RunManifest;
 use sain_eval::merge::merge_runs;
 use sain_eval::metrics::SuccessConfig;
 use sain_eval::model_set::ModelSource;
 use sain_eval::oracle::{OracleKind, OracleSource};
-use sain_eval::preset::{Preset, AGENT_VARIANTS};
+use sain_eval::preset::Preset;
 use sain_eval::records::{record_keys, write_records, RecordWriter};
 use sain_eval::reference::{ExpertRunner, EXPERT_VARIANT};
 use sain_eval::report::{build_report, Report, ReportOptions};
 use sain_eval::run_folder::{pending_items, RunFolder, RunFolderError};
+use sain_eval::run_plan::{
+    check_episodes_fit, check_variants, resolve_variants, worker_threads, VariantRunner,
+};
 use sain_eval::shard::{work_items, Shard};
-use sain_sim::episode::{check_episode_set, read_episodes, Episode};
+use sain_sim::episode::{read_episodes, Episode};
 
 use crate::config::SainConfig;
 
@@ -116,22 +119,6 @@ pub struct MergeArgs {
     pub out: PathBuf,
 }
 
-/// Routes `expert` to the reference runner and every other variant to the agent.
-struct CliRunner {
-    expert: ExpertRunner,
-    agent: AgentRunner,
-}
-
-impl EpisodeRunner for CliRunner {
-    fn run(&self, episode: &Episode, variant: &str) -> Result<EpisodeRun, RunError> {
-        if variant == EXPERT_VARIANT {
-            self.expert.run(episode, variant)
-        } else {
-            self.agent.run(episode, variant)
-        }
-    }
-}
-
 /// Runs `sain eval`.
 pub fn run(args: &EvalArgs, config: &SainConfig) -> Result<()> {
     match &args.command {
@@ -139,53 +126,6 @@ pub fn run(args: &EvalArgs, config: &SainConfig) -> Result<()> {
         Some(EvalCommand::Report(report)) => run_report(report),
         None => run_eval(&args.run, config),
     }
-}
-
-/// Every variant name `sain eval` accepts.
-pub fn known_variants() -> Vec<&'static str> {
-    let mut all: Vec<&'static str> = AGENT_VARIANTS.to_vec();
-    all.push(EXPERT_VARIANT);
-    all
-}
-
-fn check_variants(variants: &[String]) -> Result<()> {
-    if variants.is_empty() {
-        bail!("no variant to run; give --preset or --variants");
-    }
-    let known = known_variants();
-    for (i, v) in variants.iter().enumerate() {
-        if !known.contains(&v.as_str()) {
-            bail!(
-                "unknown variant {v:?}; known variants: {}",
-                known.join(", ")
-            );
-        }
-        if variants[..i].contains(v) {
-            bail!("variant {v:?} is listed twice");
-        }
-    }
-    Ok(())
-}
-
-/// Worker threads allowed per core without `--force-jobs` (MAX_JOBS_PER_CORE): more only
-/// adds memory and start-up time, since episodes are CPU-bound.
-pub const MAX_JOBS_PER_CORE: usize = 4;
-
-/// The worker threads of a run: `jobs` (default: the cores), checked against
-/// [`MAX_JOBS_PER_CORE`] unless `force`.
-pub fn worker_threads(jobs: Option<usize>, force: bool, cores: usize) -> Result<usize> {
-    let cores = cores.max(1);
-    let jobs = jobs.unwrap_or(cores);
-    if jobs == 0 {
-        bail!("--jobs must be at least 1");
-    }
-    let max = cores.saturating_mul(MAX_JOBS_PER_CORE);
-    if jobs > max && !force {
-        bail!(
-            "--jobs {jobs} is more than {MAX_JOBS_PER_CORE} per core ({max} on this machine's {cores} core(s), MAX_JOBS_PER_CORE); pass --force-jobs to run that many threads anyway"
-        );
-    }
-    Ok(jobs)
 }
 
 fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
@@ -215,23 +155,7 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
     } else {
         None
     };
-    let preset = args
-        .preset
-        .or(previous.as_ref().and_then(|m| m.preset))
-        .or_else(|| (args.variants.is_empty() && previous.is_none()).then_some(Preset::Main));
-    let variants: Vec<String> = if !args.variants.is_empty() {
-        args.variants.clone()
-    } else if let Some(p) = args.preset {
-        p.variants().iter().map(|v| v.to_string()).collect()
-    } else if let Some(m) = &previous {
-        m.variants.clone()
-    } else {
-        Preset::Main
-            .variants()
-            .iter()
-            .map(|v| v.to_string())
-            .collect()
-    };
+    let (preset, variants) = resolve_variants(&args.variants, args.preset, previous.as_ref());
     check_variants(&variants)?;
     let shard = args.shard.or(previous.as_ref().and_then(|m| m.shard));
 
@@ -255,7 +179,7 @@ fn run_eval(args: &RunArgs, config: &SainConfig) -> Result<()> {
     if from_file {
         // Built-in sets are consistent by construction; a file is checked whole before the
         // first episode runs, so that a bad episode cannot stop the run half-way.
-        check_all_episodes(&episodes, config, &source)?;
+        check_episodes_fit(&episodes, &config.world, &source)?;
     }
     // Every configured model server is reached once before any record is claimed.
     let models = ModelSource::new(&config.models).context("cannot build the model backends")?;
@@ -374,7 +298,7 @@ fn run_pending(
     if pending.is_empty() {
         return Ok(());
     }
-    let runner = CliRunner {
+    let runner = VariantRunner {
         expert: ExpertRunner::new(config.world.clone()),
         agent,
     };
@@ -459,20 +383,6 @@ fn print_report(report: &Report) -> Result<()> {
     }
     outln!("{}", report.results_table_markdown());
     Ok(())
-}
-
-fn check_all_episodes(episodes: &[Episode], config: &SainConfig, source: &str) -> Result<()> {
-    let problems = check_episode_set(episodes, &config.world.generator, &config.world.navigation);
-    if problems.is_empty() {
-        return Ok(());
-    }
-    let list: Vec<String> = problems.iter().map(|p| format!("  {p}")).collect();
-    bail!(
-        "{} of {} episodes from {source} do not fit the world; nothing was run:\n{}",
-        problems.len(),
-        episodes.len(),
-        list.join("\n")
-    )
 }
 
 fn run_report(args: &ReportArgs) -> Result<()> {

@@ -27,6 +27,7 @@ pub mod report;
 pub mod report_html;
 pub mod run_folder;
 pub mod run_lock;
+pub mod run_plan;
 pub mod sain_config;
 pub mod shard;
 #[cfg(test)]
