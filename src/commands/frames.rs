@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
+use sain_eval::action_script::parse_actions;
 use sain_eval::frames_folder::FramesWriter;
 use sain_eval::frames_tour::export_frames;
 use sain_sim::world::EpisodeWorld;
@@ -54,7 +55,7 @@ pub fn run(args: &FramesArgs, config: &SainConfig) -> Result<()> {
     let mut writer = FramesWriter::create(&args.out, camera.min_depth_m, camera.max_depth_m)?;
     let given: Option<Vec<Action>> = match &args.actions {
         Some(text) => Some(
-            super::play::parse_actions(text)?
+            parse_actions(text)?
                 .into_iter()
                 .filter(Action::is_counted_step)
                 .collect(),

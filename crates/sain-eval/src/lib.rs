@@ -5,6 +5,7 @@ pub mod metrics;
 pub mod outcome;
 pub mod pictures;
 
+pub mod action_script;
 pub mod batch;
 pub mod bounded_file;
 pub mod episode_stats;
