@@ -4,7 +4,6 @@
 mod output;
 mod commands;
 mod config;
-mod images;
 
 use std::io::Write as _;
 use std::path::PathBuf;

@@ -38,7 +38,12 @@ pub fn run(args: &DemoArgs, config: &SainConfig) -> Result<()> {
         file.display()
     );
     for episode in episodes.iter().take(args.render) {
-        let files = super::render::render_episode(episode, config, &args.out.join("render"), 40.0)?;
+        let files = sain_eval::episode_render::render_episode_files(
+            episode,
+            &config.world,
+            &args.out.join("render"),
+            40.0,
+        )?;
         outln!(
             "rendered {} ({}, start distance {:.2} m):",
             episode.episode_id,

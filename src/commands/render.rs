@@ -1,14 +1,13 @@
-//! `sain render`: the start view of one episode and a top-down map of its house.
+//! `sain render`: the start view of one episode and a top-down map of its house
+//! ([`sain_eval::episode_render::render_episode_files`]).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use clap::Args;
-use sain_sim::topdown::{draw_top_down, TopDownOverlay};
-use sain_sim::world::EpisodeWorld;
+use sain_eval::episode_render::render_episode_files;
 
 use crate::config::SainConfig;
-use crate::images;
 
 /// Arguments of `sain render`.
 #[derive(Debug, Args)]
@@ -30,7 +29,7 @@ pub struct RenderArgs {
 /// Runs `sain render`.
 pub fn run(args: &RenderArgs, config: &SainConfig) -> Result<()> {
     let episode = super::pick_episode(&args.episodes, &args.episode)?;
-    let files = render_episode(&episode, config, &args.out, args.pixels_per_m)?;
+    let files = render_episode_files(&episode, &config.world, &args.out, args.pixels_per_m)?;
     outln!(
         "episode {} ({}; target {} #{}, start distance {:.2} m):",
         episode.episode_id,
@@ -43,47 +42,4 @@ pub fn run(args: &RenderArgs, config: &SainConfig) -> Result<()> {
         outln!("  {}", f.display());
     }
     Ok(())
-}
-
-/// Renders the start view and the top-down map of `episode` into `out`, returning the files.
-pub fn render_episode(
-    episode: &sain_sim::episode::Episode,
-    config: &SainConfig,
-    out: &Path,
-    pixels_per_m: f64,
-) -> Result<Vec<PathBuf>> {
-    std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
-    let mut world = EpisodeWorld::new(episode, &config.world)?;
-    let observation = world.reset();
-    let frame = world.frame();
-    let prefix = episode.episode_id.clone();
-    let rgb = out.join(format!("{prefix}_start_rgb.png"));
-    let depth = out.join(format!("{prefix}_start_depth_mm.png"));
-    let depth_preview = out.join(format!("{prefix}_start_depth_preview.png"));
-    let ids = out.join(format!("{prefix}_start_instances.png"));
-    let top = out.join(format!("{prefix}_topdown.png"));
-    images::save_rgb(&rgb, &observation.rgb)?;
-    images::save_depth(
-        &depth,
-        &depth_preview,
-        &observation.depth_m,
-        config.world.camera.max_depth_m,
-    )?;
-    images::save_instances(
-        &ids,
-        frame.instance_ids.width_px(),
-        frame.instance_ids.height_px(),
-        frame.instance_ids.as_raw(),
-    )?;
-    let overlay = TopDownOverlay {
-        start: Some(episode.start_pose()),
-        agent: Some(world.pose_in_world()),
-        target: Some(episode.target()),
-        view_points_m: episode.view_points(),
-        path_m: world.path_to_goal_m(),
-        ..Default::default()
-    };
-    let picture = draw_top_down(world.house(), &overlay, pixels_per_m);
-    images::save_rgb(&top, &picture)?;
-    Ok(vec![rgb, depth, depth_preview, ids, top])
 }

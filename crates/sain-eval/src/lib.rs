@@ -8,6 +8,7 @@ pub mod pictures;
 pub mod action_script;
 pub mod batch;
 pub mod bounded_file;
+pub mod episode_render;
 pub mod episode_stats;
 pub mod eval_set;
 pub mod frames_folder;
