@@ -2,12 +2,8 @@
 
 #[macro_use]
 mod output;
-mod canvas;
 mod commands;
 mod config;
-mod frames_folder;
-mod images;
-mod models_config;
 
 use std::io::Write as _;
 use std::path::PathBuf;
