@@ -9,7 +9,7 @@ use std::time::Duration;
 use serde_json::{json, Value};
 
 mod common;
-use common::{sain, text};
+use common::{closed_port, sain, text};
 
 const OPERATIONS: [&str; 15] = [
     "image_text_score",
@@ -74,10 +74,7 @@ fn check_with_the_default_config_passes_and_lists_every_operation() {
 
 #[test]
 fn check_against_a_closed_port_fails_naming_the_url() {
-    let port = {
-        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-        listener.local_addr().unwrap().port()
-    };
+    let port = closed_port();
     let dir = tempfile::tempdir().unwrap();
     let url = format!("http://127.0.0.1:{port}/v1");
     let config = http_config(dir.path(), &url);
@@ -401,12 +398,7 @@ fn a_run_recorded_against_a_server_replays_offline_to_the_same_record() {
     assert!(recorded["model_calls"].as_u64() > Some(0), "{recorded}");
 
     // Nothing listens where the replay's config points.
-    let closed = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-    let closed_url = format!(
-        "http://127.0.0.1:{}/v1",
-        closed.local_addr().unwrap().port()
-    );
-    drop(closed);
+    let closed_url = format!("http://127.0.0.1:{}/v1", closed_port());
     let offline_config = http_config(&offline, &closed_url);
     std::fs::write(
         &offline_config,

@@ -23,7 +23,7 @@ use sain_sim::world::WorldConfig;
 use common::model_servers::{
     models_config, serve, with_patient_timeouts, Faults, HEIGHT_PX, WIDTH_PX,
 };
-use common::{episodes, sain, text};
+use common::{closed_port, episodes, sain, text};
 
 fn world() -> WorldConfig {
     let mut world = WorldConfig::default();
@@ -110,10 +110,7 @@ fn a_run_past_the_failure_limit_stops_and_keeps_its_records() {
 
 #[test]
 fn sain_eval_refuses_an_unreachable_backend_before_claiming_records() {
-    let port = {
-        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-        listener.local_addr().unwrap().port()
-    };
+    let port = closed_port();
     let dir = tempfile::tempdir().unwrap();
     let config = dir.path().join("sain.toml");
     std::fs::write(
@@ -191,8 +188,7 @@ fn two_jobs_give_the_records_of_one_against_a_deterministic_server() {
 
 /// A base URL where nothing listens.
 fn closed_port_base() -> String {
-    let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-    format!("http://127.0.0.1:{}", listener.local_addr().unwrap().port())
+    format!("http://127.0.0.1:{}", closed_port())
 }
 
 #[test]

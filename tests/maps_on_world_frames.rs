@@ -17,6 +17,7 @@ use sain_core::{
     ObjectMapConfig, ObstacleMap, ObstacleMapConfig, RoomMap, RoomMapConfig, TopologicalGraph,
     ValueMap,
 };
+use sain_eval::frames_tour::spin_then_goal_action;
 use sain_sim::episode::{generate_episodes, Episode, EpisodeGeneratorConfig};
 use sain_sim::house::House;
 use sain_sim::world::{EpisodeWorld, WorldConfig};
@@ -33,15 +34,6 @@ const MIN_MASK_PX: usize = 50;
 const REFRESH_EVERY: usize = 15;
 /// The constant image-text score written into the value map.
 const SCORE: f32 = 0.5;
-
-/// The tour's first two legs: a spin, then towards the goal along the shortest path; `None`
-/// at the goal (the caller adds the last spin).
-fn tour_action(world: &EpisodeWorld, step: usize) -> Option<Action> {
-    if step < SPIN_TURNS {
-        return Some(Action::TurnLeft);
-    }
-    world.shortest_path_action(0.2)
-}
 
 /// A point of the odometry frame (start pose = origin facing `+x`) in the world frame.
 fn world_from_odom(start: &Pose2, p_in_odom_m: DVec2) -> DVec2 {
@@ -166,7 +158,7 @@ fn run_tour(episode: Episode) -> Run {
                 )
                 .unwrap();
         }
-        let action = match tour_action(&world, frame_index) {
+        let action = match spin_then_goal_action(&world, frame_index) {
             Some(action) => action,
             None if goal_turns < SPIN_TURNS => {
                 goal_turns += 1;

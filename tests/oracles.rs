@@ -16,7 +16,7 @@ use sain_sim::world::WorldConfig;
 use sain_types::QuestionKind;
 
 use common::model_servers::{oracle_http_toml, serve, Faults};
-use common::{episodes, sain, text};
+use common::{closed_port, episodes, sain, text};
 
 fn world() -> WorldConfig {
     let mut world = WorldConfig::default();
@@ -124,10 +124,7 @@ fn a_failing_llm_oracle_is_covered_by_the_rules_and_noted() {
 
 #[test]
 fn an_unreachable_llm_oracle_is_named_before_the_run() {
-    let closed = {
-        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-        listener.local_addr().unwrap().port()
-    };
+    let closed = closed_port();
     let oracle =
         OracleSource::new(&http_settings(&format!("http://127.0.0.1:{closed}")), None).unwrap();
     let msg = oracle.reach().unwrap_err().to_string();
@@ -147,10 +144,7 @@ fn a_recorded_llm_oracle_replays_with_no_server() {
         .with_tape(&tape);
     let recorded = run_with(oracle, 1);
     assert!(!tape.is_empty());
-    let closed = {
-        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-        listener.local_addr().unwrap().port()
-    };
+    let closed = closed_port();
     let replay = ModelTape::replay(dir.path()).unwrap();
     let oracle = OracleSource::new(&http_settings(&format!("http://127.0.0.1:{closed}")), None)
         .unwrap()
@@ -288,10 +282,7 @@ fn models_check_asks_the_llm_oracle_one_question() {
         "{row}"
     );
 
-    let closed = {
-        let listener = std::net::TcpListener::bind("127.0.0.1:0").unwrap();
-        listener.local_addr().unwrap().port()
-    };
+    let closed = closed_port();
     std::fs::write(&config, section(&format!("http://127.0.0.1:{closed}"))).unwrap();
     let r = sain(&args);
     let t = text(&r);

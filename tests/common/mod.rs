@@ -26,6 +26,12 @@ pub fn text(out: &Output) -> String {
     )
 }
 
+/// A local port where nothing listens (bound, then released).
+pub fn closed_port() -> u16 {
+    let listener = std::net::TcpListener::bind("127.0.0.1:0").expect("bind a local port");
+    listener.local_addr().expect("local address").port()
+}
+
 /// `count` seeded episodes in one house.
 pub fn episodes(count: usize) -> Vec<Episode> {
     let config = EpisodeGeneratorConfig {
