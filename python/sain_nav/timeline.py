@@ -354,8 +354,12 @@ def to_rerun(
     box = _union_window(timeline.items)
     shift = (box[0], box[1]) if box else (0, 0)
     canvas = (box[2] - box[0], box[3] - box[1]) if box else (0, 0)
-    rec = rr.RecordingStream(application_id, recording_id=timeline.title or None)
+    # A fresh recording id per conversion (two runs of one episode open side by side, not
+    # merged); the title names it in the viewer.
+    rec = rr.RecordingStream(application_id)
     rec.save(str(out))
+    if timeline.title:
+        rec.send_recording_name(timeline.title)
     rec.send_blueprint(_blueprint())
     rec.log("episode", rr.TextDocument(f"# {timeline.title}"), static=True)
     logged = 0

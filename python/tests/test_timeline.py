@@ -89,7 +89,9 @@ def test_the_timeline_becomes_a_recording_that_rerun_reads(recorded, tmp_path):
     assert printed.returncode == 0, printed.stderr
     for entity in ENTITIES:
         assert f"/{entity} " in printed.stdout or f"/{entity}\n" in printed.stdout, entity
-    assert "index_name: agent_step" in rerun_cli("rrd", "print", "-vv", str(rrd)).stdout
+    detail = rerun_cli("rrd", "print", "-vv", str(rrd)).stdout
+    assert "index_name: agent_step" in detail
+    assert "RecordingInfo:name" in detail, "the recording is named after the episode"
 
 
 def test_the_command_line_writes_and_lists(recorded, tmp_path, capsys):
