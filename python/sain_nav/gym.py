@@ -52,7 +52,10 @@ class SainNavEnv(gymnasium.Env):
             {
                 "rgb": spaces.Box(0, 255, (height, width, 3), np.uint8),
                 "depth": spaces.Box(0.0, self.max_depth_m, (height, width, 1), np.float32),
-                "gps": spaces.Box(-np.inf, np.inf, (2,), np.float32),
+                # Finite bounds, as habitat-lab's GPS sensor has (gymnasium warns on infinite).
+                "gps": spaces.Box(
+                    np.finfo(np.float32).min, np.finfo(np.float32).max, (2,), np.float32
+                ),
                 "compass": spaces.Box(-np.pi, np.pi, (1,), np.float32),
             }
         )

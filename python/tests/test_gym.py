@@ -28,9 +28,15 @@ def test_spaces_and_an_expert_episode(episodes):
 
 
 def test_passes_gymnasiums_checker(episodes):
+    import warnings
+
     from gymnasium.utils.env_checker import check_env
 
-    check_env(SainNavEnv(episodes[:2]), skip_render_check=True)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(SainNavEnv(episodes[:2]), skip_render_check=True)
+    # The checker's warnings point at real defects of a space or of reset/step.
+    assert [str(w.message) for w in caught] == []
 
 
 def test_step_limit_truncates(episodes):
