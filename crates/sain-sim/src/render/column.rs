@@ -323,18 +323,58 @@ pub(crate) fn resolve_rows(rows: &RowModel, solids: &[SceneSolid], scratch: &mut
             }
             continue;
         }
-        for ((&b, t), face) in slopes.iter().zip(ts.iter_mut()).zip(faces.iter_mut()) {
-            if *t <= c.t_in {
-                continue;
+        let banded = c.t_in >= 0.0 && c.t_in.is_finite() && solid.z_min_m <= solid.z_max_m;
+        if !banded {
+            for ((&b, t), face) in slopes.iter().zip(ts.iter_mut()).zip(faces.iter_mut()) {
+                if *t <= c.t_in {
+                    continue;
+                }
+                if let Some((th, kind)) = row_hit(b, eye, solid, c.t_in, c.t_out) {
+                    if th < *t {
+                        *t = th;
+                        *face = match kind {
+                            0 => Face::side(ci),
+                            1 => Face::top(ci),
+                            _ => Face::bottom(ci),
+                        };
+                    }
+                }
             }
-            if let Some((th, kind)) = row_hit(b, eye, solid, c.t_in, c.t_out) {
-                if th < *t {
+            continue;
+        }
+        // The height `eye - slope * t_in` at which a row's ray enters the footprint (finite
+        // here) falls as the slope rises, so the rows split into three ranges, as `row_hit` decides row by
+        // row: entering above the prism (they may meet its top), at its height (its side at
+        // `t_in`), and below it (they may meet its bottom).
+        let z_in = |b: f64| eye - b * c.t_in;
+        let side_from = slopes.partition_point(|&b| z_in(b) > solid.z_max_m);
+        let side_to = side_from
+            + slopes
+                .get(side_from..)
+                .unwrap_or_default()
+                .partition_point(|&b| z_in(b) >= solid.z_min_m);
+        let mut rows = slopes.iter().zip(ts.iter_mut()).zip(faces.iter_mut());
+        for ((&b, t), face) in rows.by_ref().take(side_from) {
+            if *t > c.t_in && b > 0.0 {
+                let th = (eye - solid.z_max_m) / b;
+                if th <= c.t_out && th < *t {
                     *t = th;
-                    *face = match kind {
-                        0 => Face::side(ci),
-                        1 => Face::top(ci),
-                        _ => Face::bottom(ci),
-                    };
+                    *face = Face::top(ci);
+                }
+            }
+        }
+        for ((_, t), face) in rows.by_ref().take(side_to - side_from) {
+            if *t > c.t_in {
+                *t = c.t_in;
+                *face = Face::side(ci);
+            }
+        }
+        for ((&b, t), face) in rows {
+            if *t > c.t_in && b < 0.0 {
+                let th = (eye - solid.z_min_m) / b;
+                if th <= c.t_out && th < *t {
+                    *t = th;
+                    *face = Face::bottom(ci);
                 }
             }
         }

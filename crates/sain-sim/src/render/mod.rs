@@ -104,6 +104,9 @@ pub struct Renderer {
     rooms: Vec<RoomPaint>,
     rows: RowModel,
     row_shade: RowShade,
+    /// Final floor colour by room, row and tile state (`shade::floor_tile_state`), at
+    /// `room * height + row`; room `rooms.len()` is the floor outside every room.
+    floor_rgb: Vec<[[u8; 3]; 4]>,
     /// `(u + 0.5 - cx) / fx` for each column.
     column_slopes: Vec<f64>,
 }
@@ -137,7 +140,7 @@ impl Renderer {
             .collect();
         let bounds: Vec<Rect> = solids.iter().map(|s| s.footprint.bounds()).collect();
         let grid = UniformGrid::build(&bounds, GRID_CELL_M);
-        let rooms = house
+        let rooms: Vec<RoomPaint> = house
             .rooms
             .iter()
             .map(|r| RoomPaint {
@@ -153,6 +156,8 @@ impl Renderer {
             camera.sensor_height_m,
             ceiling_m,
         );
+        let row_shade = RowShade::new(&rows, intrinsics.fx_px, &camera);
+        let floor_rgb = floor_colours(&rooms, &row_shade);
         let column_slopes = (0..camera.width_px)
             .map(|u| (u as f64 + 0.5 - intrinsics.cx_px) / intrinsics.fx_px)
             .collect();
@@ -162,7 +167,8 @@ impl Renderer {
             solids,
             grid,
             rooms,
-            row_shade: RowShade::new(&rows, intrinsics.fx_px, &camera),
+            row_shade,
+            floor_rgb,
             rows,
             column_slopes,
         })
@@ -196,8 +202,10 @@ impl Renderer {
         let mut paints: Vec<Option<CrossingPaint>> = Vec::new();
         let w = width as usize;
         let h = height as usize;
-        let min_depth = self.camera.min_depth_m as f32;
-        let max_depth = self.camera.max_depth_m as f32;
+        let clip = DepthClip {
+            min_depth_m: self.camera.min_depth_m as f32,
+            max_depth_m: self.camera.max_depth_m as f32,
+        };
         // Columns are shaded into small column-major blocks, then copied out row by row, so
         // that the row-major images are written a cache line at a time.
         let mut block_rgb = vec![[0u8; 3]; COLUMN_BLOCK * h];
@@ -239,8 +247,7 @@ impl Renderer {
                     rgb: &mut block_rgb,
                     depth_m: &mut block_depth,
                     ids: &mut block_ids,
-                    min_depth_m: min_depth,
-                    max_depth_m: max_depth,
+                    clip,
                 };
                 self.shade_column(&ctx, &scratch, &paints, &room_spans, &mut out);
             }
@@ -372,49 +379,50 @@ impl Renderer {
             let Some(&face) = faces.get(v0) else {
                 break;
             };
-            let mut v1 = v0 + 1;
-            while v1 < n && faces.get(v1) == Some(&face) {
-                v1 += 1;
-            }
+            let rest = faces.get(v0 + 1..n).unwrap_or(&[]);
+            let v1 = v0 + 1 + rest.iter().position(|&f| f != face).unwrap_or(rest.len());
             let (Some(run_t), Some(run_slope)) = (ts.get(v0..v1), self.rows.slopes.get(v0..v1))
             else {
                 break;
             };
-            let run = run_t.iter().zip(run_slope.iter()).enumerate();
+            let run = run_t.iter().zip(run_slope.iter());
+            let clip = out.clip;
             match face.kind() {
                 FaceKind::Nothing => {
-                    for (i, (&t, _)) in run {
-                        out.put(v0 + i, shade::NOTHING_RGB, t, 0);
+                    for (px, &t) in out.rows_mut(v0..v1).zip(run_t) {
+                        px.put(shade::NOTHING_RGB, clip.depth_m(t), 0);
                     }
                 }
                 FaceKind::Ceiling => {
                     let colours = self.row_shade.ceiling_rgb.get(v0..v1).unwrap_or(&[]);
                     let depths = self.row_shade.background_depth_m.get(v0..v1).unwrap_or(&[]);
-                    for (i, (&d, &c)) in depths.iter().zip(colours.iter()).enumerate() {
-                        out.put_depth(v0 + i, c, d, 0);
+                    for (px, (&d, &c)) in out.rows_mut(v0..v1).zip(depths.iter().zip(colours)) {
+                        px.put(c, d, 0);
                     }
                 }
                 FaceKind::Floor => {
-                    let gains = self.row_shade.floor_gains_q8.get(v0..v1).unwrap_or(&[]);
                     let grouts = self.row_shade.floor_grout.get(v0..v1).unwrap_or(&[]);
                     let depths = self.row_shade.background_depth_m.get(v0..v1).unwrap_or(&[]);
-                    for (i, (((&t, gain), &grout), &depth)) in run_t
-                        .iter()
-                        .zip(gains.iter())
-                        .zip(grouts.iter())
-                        .zip(depths.iter())
-                        .enumerate()
+                    let outside = self.rooms.len();
+                    let h = self.row_shade.floor_gains_q8.len();
+                    for ((px, v), ((&t, &grout), &depth)) in out
+                        .rows_mut(v0..v1)
+                        .zip(v0..v1)
+                        .zip(run_t.iter().zip(grouts.iter()).zip(depths.iter()))
                     {
                         let p = ctx.origin + ctx.dir * t;
-                        let base = room_spans
+                        let room = room_spans
                             .iter()
                             .find(|&&(a, b, _)| t >= a && t <= b)
-                            .and_then(|&(_, _, r)| self.rooms.get(r))
-                            .map(|r| r.floor_rgb)
-                            .unwrap_or(shade::OUTSIDE_FLOOR_RGB);
+                            .map_or(outside, |&(_, _, r)| r);
                         let state = shade::floor_tile_state(p.x as f32, p.y as f32, grout);
-                        let g = gain.get(state).copied().unwrap_or(256);
-                        out.put_depth(v0 + i, shade::scale_rgb(base, g), depth, 0);
+                        let colour = self
+                            .floor_rgb
+                            .get(room * h + v)
+                            .and_then(|c| c.get(state))
+                            .copied()
+                            .unwrap_or_default();
+                        px.put(colour, depth, 0);
                     }
                 }
                 FaceKind::Side => {
@@ -435,22 +443,40 @@ impl Renderer {
                     let edged = shade::gain_q8(paint.side_gain * shade::EDGE_FACTOR);
                     let id = solid.instance_id;
                     // The whole run lies at one depth.
-                    let depth = out.clip_depth(paint.t_in_m);
+                    let depth = clip.depth_m(paint.t_in_m);
                     if solid.texture == Texture::Smooth {
-                        // Three possible colours: plain, edge line, baseboard.
+                        // Three possible colours: plain, edge line, baseboard. The run's rows
+                        // meet the face at one depth, so the height they meet it at falls
+                        // down the run and each band is a range of rows: filled, not tested
+                        // row by row.
                         let c_plain = shade::scale_rgb(paint.base, plain);
                         let c_edged = shade::scale_rgb(paint.base, edged);
                         let c_base = shade::scale_rgb(paint.base, (edged * 205) >> 8);
-                        for (i, (&t, &slope)) in run {
-                            let z = ctx.eye_m - slope * t;
-                            let colour = if z < baseboard {
+                        let t = paint.t_in_m;
+                        debug_assert!(run_t.iter().all(|&r| r.to_bits() == t.to_bits()));
+                        let z = |slope: f64| ctx.eye_m - slope * t;
+                        let top_end = run_slope.partition_point(|&b| z(b) > z_top);
+                        // "Not below" rather than "at or above": a NaN height is in no band,
+                        // as the row-by-row test had it.
+                        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                        let bottom_start = run_slope.partition_point(|&b| !(z(b) < z_bottom));
+                        #[allow(clippy::neg_cmp_op_on_partial_ord)]
+                        let base_start = run_slope.partition_point(|&b| !(z(b) < baseboard));
+                        let mut cuts = [0, top_end, bottom_start, base_start, run_slope.len()];
+                        cuts.sort_unstable();
+                        for pair in cuts.windows(2) {
+                            let &[a, b] = pair else { continue };
+                            if a == b {
+                                continue;
+                            }
+                            let colour = if a >= base_start {
                                 c_base
-                            } else if vertical_edge || z > z_top || z < z_bottom {
+                            } else if vertical_edge || a < top_end || a >= bottom_start {
                                 c_edged
                             } else {
                                 c_plain
                             };
-                            out.put_depth(v0 + i, colour, depth, id);
+                            out.fill(v0 + a..v0 + b, colour, depth, id);
                         }
                     } else if shade::is_two_tone(solid.texture) && !solid.is_wall {
                         // Two-tone patterns: four possible colours.
@@ -460,16 +486,16 @@ impl Renderer {
                             shade::scale_rgb(paint.pattern, plain),
                             shade::scale_rgb(paint.pattern, edged),
                         ];
-                        for (i, (&t, &slope)) in run {
+                        for (px, (&t, &slope)) in out.rows_mut(v0..v1).zip(run) {
                             let z = ctx.eye_m - slope * t;
                             let w = shade::pattern_weight(solid.texture, paint.s_m, z as f32);
                             let edge = vertical_edge || z > z_top || z < z_bottom;
                             let k = usize::from(w >= 0.5) * 2 + usize::from(edge);
                             let colour = colours.get(k).copied().unwrap_or_default();
-                            out.put_depth(v0 + i, colour, depth, id);
+                            px.put(colour, depth, id);
                         }
                     } else {
-                        for (i, (&t, &slope)) in run {
+                        for (px, (&t, &slope)) in out.rows_mut(v0..v1).zip(run) {
                             let z = ctx.eye_m - slope * t;
                             let w = shade::pattern_weight(solid.texture, paint.s_m, z as f32);
                             let colour =
@@ -482,7 +508,7 @@ impl Renderer {
                             if z < baseboard {
                                 gain = (gain * 205) >> 8;
                             }
-                            out.put_depth(v0 + i, shade::scale_rgb(colour, gain), depth, id);
+                            px.put(shade::scale_rgb(colour, gain), depth, id);
                         }
                     }
                 }
@@ -498,7 +524,7 @@ impl Renderer {
                     };
                     let height_above = (ctx.eye_m - plane_z).abs().max(0.05);
                     let smooth = solid.texture == Texture::Smooth;
-                    for (i, (&t, _)) in run {
+                    for (px, &t) in out.rows_mut(v0..v1).zip(run_t) {
                         let p = ctx.origin + ctx.dir * t;
                         let colour = if smooth {
                             paint.base
@@ -525,10 +551,9 @@ impl Renderer {
                         if edge_dist < band {
                             f *= shade::EDGE_FACTOR;
                         }
-                        out.put(
-                            v0 + i,
+                        px.put(
                             shade::scale_rgb(colour, shade::gain_q8(f)),
-                            t,
+                            clip.depth_m(t),
                             solid.instance_id,
                         );
                     }
@@ -539,48 +564,116 @@ impl Renderer {
     }
 }
 
-/// One column of the row-major shading block (`COLUMN_BLOCK` pixels per row).
-struct BlockColumn<'a> {
-    column: usize,
-    rgb: &'a mut [[u8; 3]],
-    depth_m: &'a mut [f32],
-    ids: &'a mut [u32],
+/// The camera's depth range: how a forward depth is written to the depth image.
+#[derive(Debug, Clone, Copy)]
+struct DepthClip {
     min_depth_m: f32,
     max_depth_m: f32,
 }
 
-impl BlockColumn<'_> {
-    /// Writes the pixel of row `v`: colour, depth `t_m` (clipped; infinite reads the
-    /// maximum) and instance id.
-    #[inline]
-    fn put(&mut self, v: usize, rgb: [u8; 3], t_m: f64, id: u32) {
-        let depth = self.clip_depth(t_m);
-        self.put_depth(v, rgb, depth, id);
-    }
-
+impl DepthClip {
     /// Depth `t_m` clipped to the camera range; infinite reads the maximum.
     #[inline]
-    fn clip_depth(&self, t_m: f64) -> f32 {
+    fn depth_m(self, t_m: f64) -> f32 {
         if t_m.is_finite() {
             (t_m as f32).clamp(self.min_depth_m, self.max_depth_m)
         } else {
             self.max_depth_m
         }
     }
+}
 
-    /// Writes the pixel of row `v` with an already clipped depth.
+/// One column of the row-major shading block (`COLUMN_BLOCK` pixels per row).
+struct BlockColumn<'a> {
+    column: usize,
+    rgb: &'a mut [[u8; 3]],
+    depth_m: &'a mut [f32],
+    ids: &'a mut [u32],
+    clip: DepthClip,
+}
+
+/// One pixel of a [`BlockColumn`]: its colour, depth and instance id.
+struct PixelMut<'a> {
+    rgb: &'a mut [u8; 3],
+    depth_m: &'a mut f32,
+    id: &'a mut u32,
+}
+
+impl PixelMut<'_> {
+    /// Writes colour, an already clipped depth and instance id.
     #[inline]
-    fn put_depth(&mut self, v: usize, rgb: [u8; 3], depth_m: f32, id: u32) {
-        let i = v * COLUMN_BLOCK + self.column;
-        if let (Some(p), Some(d), Some(x)) = (
-            self.rgb.get_mut(i),
-            self.depth_m.get_mut(i),
-            self.ids.get_mut(i),
-        ) {
-            *p = rgb;
-            *d = depth_m;
-            *x = id;
+    fn put(self, rgb: [u8; 3], depth_m: f32, id: u32) {
+        *self.rgb = rgb;
+        *self.depth_m = depth_m;
+        *self.id = id;
+    }
+}
+
+impl BlockColumn<'_> {
+    /// The pixels of `rows`, top to bottom (fewer when the block is shorter).
+    #[inline]
+    fn rows_mut(&mut self, rows: std::ops::Range<usize>) -> impl Iterator<Item = PixelMut<'_>> {
+        // `c < COLUMN_BLOCK`, so indexing a block row cannot fail.
+        let c = self.column % COLUMN_BLOCK;
+        let (rgb, depth, ids) = self.block_rows(rows);
+        rgb.iter_mut()
+            .zip(depth.iter_mut())
+            .zip(ids.iter_mut())
+            .map(move |((r, d), i)| PixelMut {
+                rgb: &mut r[c],
+                depth_m: &mut d[c],
+                id: &mut i[c],
+            })
+    }
+
+    /// Writes the pixels of `rows` with one colour, an already clipped depth and one id.
+    #[inline]
+    fn fill(&mut self, rows: std::ops::Range<usize>, rgb: [u8; 3], depth_m: f32, id: u32) {
+        let c = self.column;
+        let span = rows.start * COLUMN_BLOCK..rows.end * COLUMN_BLOCK;
+        if let Some(block) = self.rgb.get_mut(span.clone()) {
+            block.chunks_exact_mut(COLUMN_BLOCK).for_each(|r| {
+                if let Some(p) = r.get_mut(c) {
+                    *p = rgb;
+                }
+            });
         }
+        if let Some(block) = self.depth_m.get_mut(span.clone()) {
+            block.chunks_exact_mut(COLUMN_BLOCK).for_each(|r| {
+                if let Some(d) = r.get_mut(c) {
+                    *d = depth_m;
+                }
+            });
+        }
+        if let Some(block) = self.ids.get_mut(span) {
+            block.chunks_exact_mut(COLUMN_BLOCK).for_each(|r| {
+                if let Some(x) = r.get_mut(c) {
+                    *x = id;
+                }
+            });
+        }
+    }
+
+    /// Block rows `rows` of the three images (empty where out of range).
+    #[inline]
+    #[allow(clippy::type_complexity)]
+    fn block_rows(
+        &mut self,
+        rows: std::ops::Range<usize>,
+    ) -> (
+        &mut [[[u8; 3]; COLUMN_BLOCK]],
+        &mut [[f32; COLUMN_BLOCK]],
+        &mut [[u32; COLUMN_BLOCK]],
+    ) {
+        fn rows_of<T>(data: &mut [T], rows: std::ops::Range<usize>) -> &mut [[T; COLUMN_BLOCK]] {
+            let (blocks, _) = data.as_chunks_mut::<COLUMN_BLOCK>();
+            blocks.get_mut(rows).unwrap_or_default()
+        }
+        (
+            rows_of(self.rgb, rows.clone()),
+            rows_of(self.depth_m, rows.clone()),
+            rows_of(self.ids, rows),
+        )
     }
 }
 
@@ -625,6 +718,23 @@ impl RowShade {
         }
         out
     }
+}
+
+/// The floor's final colours ([`Renderer`]'s `floor_rgb`): every room's floor colour, then the
+/// outside colour, scaled by each row's gain for each tile state.
+fn floor_colours(rooms: &[RoomPaint], row_shade: &RowShade) -> Vec<[[u8; 3]; 4]> {
+    let bases = rooms
+        .iter()
+        .map(|r| r.floor_rgb)
+        .chain([shade::OUTSIDE_FLOOR_RGB]);
+    bases
+        .flat_map(|base| {
+            row_shade
+                .floor_gains_q8
+                .iter()
+                .map(move |gains| gains.map(|g| shade::scale_rgb(base, g)))
+        })
+        .collect()
 }
 
 /// Height of the darker strip at the foot of walls, metres.
