@@ -532,12 +532,6 @@ impl Renderer {
                             let w = shade::pattern_weight(solid.texture, p.x as f32, p.y as f32);
                             shade::mix_q8(paint.base, paint.pattern, shade::gain_q8(w))
                         };
-                        // Edge band: at least the lateral pixel size, widened for the
-                        // foreshortening of a horizontal face, capped.
-                        let lateral = shade::EDGE_PX * t / ctx.fx_px;
-                        let along =
-                            shade::EDGE_PX * ctx.dir_len * t * t / (height_above * ctx.fy_px);
-                        let band = along.max(lateral).min(0.04);
                         let edge_dist = match solid.footprint {
                             Footprint::Rect(r) => (p.x - r.min.x)
                                 .min(r.max.x - p.x)
@@ -547,8 +541,17 @@ impl Renderer {
                                 radius_m - (p - centre).length()
                             }
                         };
+                        // Edge band: at least the lateral pixel size, widened for the
+                        // foreshortening of a horizontal face, capped (so that points farther
+                        // in than the cap skip its two divisions).
+                        let in_edge_band = edge_dist < TOP_EDGE_BAND_MAX_M && {
+                            let lateral = shade::EDGE_PX * t / ctx.fx_px;
+                            let along =
+                                shade::EDGE_PX * ctx.dir_len * t * t / (height_above * ctx.fy_px);
+                            edge_dist < along.max(lateral).min(TOP_EDGE_BAND_MAX_M)
+                        };
                         let mut f = light * shade::distance_falloff(t);
-                        if edge_dist < band {
+                        if in_edge_band {
                             f *= shade::EDGE_FACTOR;
                         }
                         px.put(
@@ -736,6 +739,9 @@ fn floor_colours(rooms: &[RoomPaint], row_shade: &RowShade) -> Vec<[[u8; 3]; 4]>
         })
         .collect()
 }
+
+/// Widest edge band of a top or bottom face, metres.
+const TOP_EDGE_BAND_MAX_M: f64 = 0.04;
 
 /// Height of the darker strip at the foot of walls, metres.
 const BASEBOARD_M: f64 = 0.08;
