@@ -343,9 +343,9 @@ pub(crate) fn resolve_rows(rows: &RowModel, solids: &[SceneSolid], scratch: &mut
             continue;
         }
         // The height `eye - slope * t_in` at which a row's ray enters the footprint (finite
-        // here) falls as the slope rises, so the rows split into three ranges, as `row_hit` decides row by
-        // row: entering above the prism (they may meet its top), at its height (its side at
-        // `t_in`), and below it (they may meet its bottom).
+        // here) falls as the slope rises, so the rows split into three ranges, as `row_hit`
+        // decides row by row: entering above the prism (they may meet its top), at its height
+        // (its side at `t_in`), and below it (they may meet its bottom).
         let z_in = |b: f64| eye - b * c.t_in;
         let side_from = slopes.partition_point(|&b| z_in(b) > solid.z_max_m);
         let side_to = side_from
