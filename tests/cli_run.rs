@@ -260,25 +260,38 @@ fn bad_run_inputs_give_clear_errors() {
     assert!(text(&r).contains("bad.jsonl"), "{}", text(&r));
 }
 
-#[test]
-fn run_writes_the_episode_as_a_video_of_one_frame_per_step() {
-    use image::AnimationDecoder;
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("run");
-    let video = dir.path().join("episode.gif");
-    let config = dir.path().join("c.toml");
-    std::fs::write(&config, "[world]\nmax_steps = 40\n").unwrap();
+/// `sain run --index 2` with at most `max_steps` steps and `flag PATH` (an output option),
+/// writing the run to `out`; returns the output and the config file (for a second run).
+fn run_episode_2_with(
+    dir: &Path,
+    max_steps: u32,
+    flag: &str,
+    path: &Path,
+    out: &Path,
+) -> (std::process::Output, std::path::PathBuf) {
+    let config = dir.join("c.toml");
+    std::fs::write(&config, format!("[world]\nmax_steps = {max_steps}\n")).unwrap();
     let r = sain(&[
         "--config",
         config.to_str().unwrap(),
         "run",
         "--index",
         "2",
-        "--video",
-        video.to_str().unwrap(),
+        flag,
+        path.to_str().unwrap(),
         "--out",
         out.to_str().unwrap(),
     ]);
+    (r, config)
+}
+
+#[test]
+fn run_writes_the_episode_as_a_video_of_one_frame_per_step() {
+    use image::AnimationDecoder;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let video = dir.path().join("episode.gif");
+    let (r, config) = run_episode_2_with(dir.path(), 40, "--video", &video, &out);
     let t = text(&r);
     assert!(r.status.success(), "{t}");
     let record = read_json(&out.join("episode.json"));
@@ -321,19 +334,7 @@ fn run_writes_a_step_timeline_of_every_layer() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let timeline = dir.path().join("timeline");
-    let config = dir.path().join("c.toml");
-    std::fs::write(&config, "[world]\nmax_steps = 30\n").unwrap();
-    let r = sain(&[
-        "--config",
-        config.to_str().unwrap(),
-        "run",
-        "--index",
-        "2",
-        "--timeline",
-        timeline.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (r, _) = run_episode_2_with(dir.path(), 30, "--timeline", &timeline, &out);
     let t = text(&r);
     assert!(r.status.success(), "{t}");
     let record = read_json(&out.join("episode.json"));
