@@ -31,6 +31,7 @@ fn http_settings(base: &str) -> OracleSettings {
     OracleSettings {
         kind: OracleKind::Http,
         http: Some(http),
+        ..OracleSettings::default()
     }
 }
 
@@ -291,4 +292,208 @@ fn models_check_asks_the_llm_oracle_one_question() {
         t.contains("failed: oracle") && t.contains(&closed.to_string()),
         "{t}"
     );
+}
+
+/// A local server that answers as an LLM behind the public benchmark's NPC would: the
+/// question's type from its words (now and then a reply naming no type), and information
+/// answers from the facts in the prompt, "The guide recalls ..." on the first call and
+/// "The guide confirms ..." when the prompt carries that first answer as the way. Returns
+/// the base URL and every prompt received.
+fn serve_npc_llm() -> (String, std::sync::Arc<std::sync::Mutex<Vec<String>>>) {
+    let server = tiny_http::Server::http("127.0.0.1:0").unwrap();
+    let port = server.server_addr().to_ip().unwrap().port();
+    let prompts = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let seen = prompts.clone();
+    std::thread::spawn(move || {
+        for mut request in server.incoming_requests() {
+            let mut body = String::new();
+            request.as_reader().read_to_string(&mut body).unwrap();
+            let body: serde_json::Value = serde_json::from_str(&body).unwrap_or_default();
+            let prompt = body["messages"][0]["content"]
+                .as_str()
+                .unwrap_or("")
+                .to_string();
+            let count = {
+                let mut seen = seen.lock().unwrap();
+                seen.push(prompt.clone());
+                seen.len()
+            };
+            let question = prompt
+                .rsplit("Question: ")
+                .next()
+                .unwrap_or("")
+                .to_lowercase();
+            let line = |name: &str| {
+                prompt
+                    .lines()
+                    .find_map(|l| l.strip_prefix(&format!("{name}: ")))
+                    .unwrap_or("unknown")
+                    .to_string()
+            };
+            let reply = if prompt.contains("which of three types") {
+                if count % 17 == 5 {
+                    "Hmm, hard to say.".to_string()
+                } else if [
+                    "which way",
+                    "where should",
+                    "go next",
+                    "how do i get",
+                    "head",
+                ]
+                .iter()
+                .any(|w| question.contains(w))
+                {
+                    "Path".to_string()
+                } else if question.starts_with("is this") || question.starts_with("is it") {
+                    "Disambiguation.".to_string()
+                } else {
+                    "information".to_string()
+                }
+            } else if prompt.contains("The guide recalls") {
+                format!(
+                    "The guide confirms: it is {} and in the {}.",
+                    line("colour"),
+                    line("room")
+                )
+            } else {
+                format!("The guide recalls: a {} one.", line("colour"))
+            };
+            let answer = serde_json::json!({
+                "id": "npc",
+                "object": "chat.completion",
+                "choices": [{"index": 0, "finish_reason": "stop",
+                             "message": {"role": "assistant", "content": reply}}],
+            });
+            let header = tiny_http::Header::from_bytes("Content-Type", "application/json").unwrap();
+            let _ = request
+                .respond(tiny_http::Response::from_string(answer.to_string()).with_header(header));
+        }
+    });
+    (format!("http://127.0.0.1:{port}"), prompts)
+}
+
+fn npc_settings(base: &str) -> OracleSettings {
+    OracleSettings {
+        http_mode: sain_eval::oracle::HttpOracleMode::Npc,
+        ..http_settings(base)
+    }
+}
+
+#[test]
+fn the_npc_mode_classifies_then_answers_as_the_public_npc() {
+    use sain_eval::oracle::npc::{NO_PHRASES, YES_PHRASES};
+    let (base, prompts) = serve_npc_llm();
+    let oracle = OracleSource::new(&npc_settings(&base), None).unwrap();
+    assert!(
+        oracle.describe().contains("npc mode"),
+        "{}",
+        oracle.describe()
+    );
+    let (mut information, mut route, mut disambiguation, mut untyped) = (0, 0, 0, 0);
+    for index in 0..4 {
+        let run = run_with(oracle.clone(), index);
+        let answered: Vec<_> = run
+            .log
+            .dialogue
+            .iter()
+            .filter(|t| t.kind.is_some())
+            .collect();
+        assert!(answered.len() <= PUBLIC_QUESTION_CAP as usize);
+        for turn in answered {
+            assert_eq!(turn.fallback, None, "{turn:?}");
+            let phrase = YES_PHRASES.contains(&turn.answer.as_str())
+                || NO_PHRASES.contains(&turn.answer.as_str());
+            if turn.answer == "Hmm, hard to say." {
+                untyped += 1;
+                continue;
+            }
+            match turn.kind {
+                Some(QuestionKind::Information) => {
+                    information += 1;
+                    assert!(turn.answer.starts_with("The guide confirms:"), "{turn:?}");
+                }
+                Some(QuestionKind::Route) => {
+                    route += 1;
+                    assert!(!turn.answer.contains("guide") && !phrase, "{turn:?}");
+                }
+                Some(QuestionKind::Disambiguation) => {
+                    disambiguation += 1;
+                    assert!(phrase, "{turn:?}");
+                }
+                None => unreachable!(),
+            }
+        }
+    }
+    assert!(
+        information > 0 && route > 0,
+        "{information} / {route} / {disambiguation}"
+    );
+    let prompts = prompts.lock().unwrap();
+    let classified = prompts
+        .iter()
+        .filter(|p| p.contains("which of three types"))
+        .count();
+    let first = prompts
+        .iter()
+        .filter(|p| !p.contains("which of three types") && !p.contains("The guide recalls"))
+        .count();
+    let second = prompts
+        .iter()
+        .filter(|p| p.contains("The guide recalls"))
+        .count();
+    assert_eq!(classified, information + route + disambiguation + untyped);
+    assert_eq!(
+        (first, second),
+        (information, information),
+        "two calls per information answer"
+    );
+    // The information prompt carries the route description as the way to the target.
+    let first_prompt = prompts
+        .iter()
+        .find(|p| p.contains("The way from the robot"))
+        .unwrap();
+    assert!(
+        first_prompt.contains("room: ") && first_prompt.contains("caption: "),
+        "{first_prompt}"
+    );
+}
+
+#[test]
+fn npc_disambiguation_says_yes_only_with_the_target_in_view_and_near() {
+    use sain_eval::oracle::npc::{NO_PHRASES, NPC_DONE_MAX_PATH_M, YES_PHRASES};
+    use sain_sim::world::EpisodeWorld;
+    use sain_types::Pose2;
+    let (base, _) = serve_npc_llm();
+    let oracle = OracleSource::new(&npc_settings(&base), None).unwrap();
+    let (mut yes, mut no) = (0, 0);
+    for episode in episodes(4) {
+        let config = OracleSettings::default().capped_world(&world());
+        let mut world = EpisodeWorld::new(&episode, &config).unwrap();
+        world.set_answerer(oracle.answerer().unwrap());
+        let target = world.house().object(episode.target()).unwrap().clone();
+        let centre = (target.bbox_min_m + target.bbox_max_m) / 2.0;
+        let mut poses = vec![world.pose_in_world()];
+        for view_point in episode.view_points_m.iter().take(3) {
+            let position = glam::DVec2::from_array(*view_point);
+            let yaw = (centre.y - position.y).atan2(centre.x - position.x);
+            poses.push(Pose2::new(position, yaw));
+        }
+        for pose in poses {
+            world.place(pose).unwrap();
+            let truth = world.target_visible_pixels() > 0
+                && world.distance_to_goal_m() < NPC_DONE_MAX_PATH_M;
+            let answer = world.ask_here("Is this the one you mean?");
+            if answer == "Hmm, hard to say." {
+                continue;
+            }
+            if truth {
+                yes += 1;
+                assert!(YES_PHRASES.contains(&answer.as_str()), "{answer}");
+            } else {
+                no += 1;
+                assert!(NO_PHRASES.contains(&answer.as_str()), "{answer}");
+            }
+        }
+    }
+    assert!(yes > 0 && no > 0, "{yes} yes / {no} no");
 }

@@ -387,6 +387,11 @@ impl EpisodeWorld {
             None => (self.oracle.answer(question, &context), None),
             Some(answerer) => {
                 let target = self.house.object(self.episode.target());
+                let route_description = answerer.wants_route_description().then(|| {
+                    self.oracle
+                        .answer_as(QuestionKind::Route, question, &context)
+                        .text
+                });
                 let reply = match target {
                     Some(target) => answerer.answer(&OracleBriefing {
                         question,
@@ -396,6 +401,10 @@ impl EpisodeWorld {
                         instruction: &self.episode.instruction,
                         target: &target.annotation,
                         view: &self.frame.rgb,
+                        target_visible_pixels: context.target_visible_pixels,
+                        distance_to_target_m: context.distance_to_target_m,
+                        route_description: route_description.as_deref(),
+                        choice_seed: question_choice_seed(&self.episode, asked),
                     }),
                     None => Err(crate::oracle::AnswererError(
                         "the target is not in the house".into(),
@@ -603,6 +612,12 @@ fn route_field(
 
 /// The oracle's seed for an episode: a hash of the house seed and the episode id, so answers
 /// are reproducible per episode.
+/// The seed of an answerer's random choices for question `question_index` of `episode`.
+fn question_choice_seed(episode: &Episode, question_index: u32) -> u64 {
+    (episode_seed(episode) ^ u64::from(question_index).wrapping_mul(0x9e37_79b9_7f4a_7c15))
+        .wrapping_mul(0x0100_0000_01b3)
+}
+
 fn episode_seed(episode: &Episode) -> u64 {
     let mut hash: u64 = 0xcbf2_9ce4_8422_2325 ^ episode.house_seed;
     for b in episode.episode_id.bytes() {

@@ -26,7 +26,7 @@ use sain_models::http::{ModelTape, OpenAiClient, OpenAiConfig};
 use sain_sim::house::Annotation;
 use sain_sim::oracle::{Answerer, AnswererError, OracleBriefing, Reply};
 use sain_types::QuestionKind;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 /// The system message of every oracle request.
@@ -129,7 +129,7 @@ pub fn parse_reply(text: &str) -> Result<Reply, AnswererError> {
 }
 
 /// `text` cut to at most `max_chars` characters at a word boundary.
-fn shorten(text: &str, max_chars: usize) -> String {
+pub(crate) fn shorten(text: &str, max_chars: usize) -> String {
     if text.chars().count() <= max_chars {
         return text.to_string();
     }
@@ -140,18 +140,50 @@ fn shorten(text: &str, max_chars: usize) -> String {
     }
 }
 
+/// How the LLM oracle puts its questions to the model (`[oracle] http_mode`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HttpOracleMode {
+    /// One call per question returning `{"kind", "answer"}` (this module's prompt).
+    #[default]
+    Json,
+    /// The public benchmark's NPC ([`super::npc`]): a classification call, then the
+    /// route description, a fixed yes/no phrase, or two information calls.
+    Npc,
+}
+
+impl HttpOracleMode {
+    /// Lower-case name, as written in the config.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Json => "json",
+            Self::Npc => "npc",
+        }
+    }
+}
+
 /// The LLM oracle; clones share one client (its in-flight bound, cache and counters).
 #[derive(Debug, Clone)]
 pub struct HttpOracle {
     client: OpenAiClient,
+    mode: HttpOracleMode,
 }
 
 impl HttpOracle {
-    /// An oracle on the server of `config`.
-    pub fn new(config: &OpenAiConfig) -> Result<Self, sain_models::http::HttpError> {
+    /// An oracle on the server of `config`, asking as `mode` says.
+    pub fn new(
+        config: &OpenAiConfig,
+        mode: HttpOracleMode,
+    ) -> Result<Self, sain_models::http::HttpError> {
         Ok(Self {
             client: OpenAiClient::new(config.clone())?,
+            mode,
         })
+    }
+
+    /// How this oracle asks the model.
+    pub fn mode(&self) -> HttpOracleMode {
+        self.mode
     }
 
     /// This oracle recording to, or replaying from, `tape`.
@@ -171,7 +203,14 @@ impl Answerer for HttpOracle {
         "http oracle"
     }
 
+    fn wants_route_description(&self) -> bool {
+        self.mode == HttpOracleMode::Npc
+    }
+
     fn answer(&mut self, briefing: &OracleBriefing) -> Result<Reply, AnswererError> {
+        if self.mode == HttpOracleMode::Npc {
+            return super::npc::answer(&self.client, briefing);
+        }
         let messages = [
             ChatMessage::system(SYSTEM_PROMPT),
             ChatMessage::user(user_prompt(briefing)),

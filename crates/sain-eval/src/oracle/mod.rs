@@ -5,6 +5,8 @@
 //! [oracle]
 //! kind = "http"          # "rules" (default), "http" or "human"
 //!
+//! http_mode = "npc"      # "json" (default) or "npc": as the public benchmark's NPC
+//!
 //! [oracle.http]          # an OpenAI-compatible server, as [models.http.openai]
 //! base_url = "http://127.0.0.1:8000/v1"
 //! model = "Qwen/Qwen2.5-7B-Instruct"
@@ -17,6 +19,7 @@
 //! [`PUBLIC_QUESTION_CAP`] questions.
 
 pub mod http;
+pub mod npc;
 pub mod terminal;
 
 use std::sync::{Arc, Mutex};
@@ -26,7 +29,7 @@ use sain_sim::oracle::{Answerer, AnswererError, OracleBriefing, Reply};
 use sain_sim::world::WorldConfig;
 use serde::{Deserialize, Serialize};
 
-pub use http::HttpOracle;
+pub use http::{HttpOracle, HttpOracleMode};
 pub use terminal::TerminalOracle;
 
 /// The public benchmark's NPC answers at most this many questions per episode.
@@ -72,6 +75,8 @@ impl OracleKind {
 pub struct OracleSettings {
     /// Who answers.
     pub kind: OracleKind,
+    /// How the LLM is asked (only `"json"`, the default, unless `kind = "http"`).
+    pub http_mode: HttpOracleMode,
     /// The LLM's server (required by, and only allowed with, `kind = "http"`).
     pub http: Option<OpenAiConfig>,
 }
@@ -87,6 +92,14 @@ pub enum OracleSettingsError {
         "[oracle.http] is configured but [oracle] kind = \"{0}\"; remove it or set kind = \"http\""
     )]
     UnusedHttp(&'static str),
+    /// An `http_mode` other than the default without the LLM.
+    #[error("[oracle] http_mode = \"{mode}\" needs kind = \"http\" (kind is \"{kind}\")")]
+    UnusedMode {
+        /// The mode set.
+        mode: &'static str,
+        /// The kind set.
+        kind: &'static str,
+    },
     /// The server's settings are invalid.
     #[error("[oracle.http]: {0}")]
     Http(#[from] sain_models::http::HttpError),
@@ -103,6 +116,12 @@ pub enum OracleSettingsError {
 impl OracleSettings {
     /// Checks that `[oracle.http]` is there exactly when it is used, and its values.
     pub fn validate(&self) -> Result<(), OracleSettingsError> {
+        if self.kind != OracleKind::Http && self.http_mode != HttpOracleMode::default() {
+            return Err(OracleSettingsError::UnusedMode {
+                mode: self.http_mode.name(),
+                kind: self.kind.name(),
+            });
+        }
         match (self.kind, &self.http) {
             (OracleKind::Http, None) => Err(OracleSettingsError::MissingHttp),
             (OracleKind::Http, Some(http)) => Ok(http.validate()?),
@@ -151,7 +170,8 @@ impl OracleSource {
                     .as_ref()
                     .ok_or(OracleSettingsError::MissingHttp)?;
                 Self::Http(Box::new(
-                    HttpOracle::new(config).map_err(OracleSettingsError::Http)?,
+                    HttpOracle::new(config, settings.http_mode)
+                        .map_err(OracleSettingsError::Http)?,
                 ))
             }
             OracleKind::Human => match terminal {
@@ -170,11 +190,12 @@ impl OracleSource {
         }
     }
 
-    /// One line naming the oracle ("rules", "http (model at URL)", "human").
+    /// One line naming the oracle ("rules", "http (npc mode, model at URL)", "human").
     pub fn describe(&self) -> String {
         match self {
             Self::Http(o) => format!(
-                "http ({} at {})",
+                "http ({} mode, {} at {})",
+                o.mode().name(),
                 o.client().config().model,
                 o.client().config().base_url
             ),
@@ -256,6 +277,7 @@ mod tests {
         let msg = OracleSettings {
             kind: OracleKind::Http,
             http: None,
+            ..OracleSettings::default()
         }
         .validate()
         .unwrap_err()
@@ -264,6 +286,7 @@ mod tests {
         let msg = OracleSettings {
             kind: OracleKind::Rules,
             http: Some(OpenAiConfig::default()),
+            ..OracleSettings::default()
         }
         .validate()
         .unwrap_err()
@@ -275,8 +298,18 @@ mod tests {
                 base_url: "ftp://x".into(),
                 ..OpenAiConfig::default()
             }),
+            ..OracleSettings::default()
         };
         assert!(bad_url.validate().is_err());
+        let npc_without_llm = OracleSettings {
+            http_mode: HttpOracleMode::Npc,
+            ..OracleSettings::default()
+        };
+        let msg = npc_without_llm.validate().unwrap_err().to_string();
+        assert!(
+            msg.contains("http_mode = \"npc\"") && msg.contains("kind is \"rules\""),
+            "{msg}"
+        );
     }
 
     #[test]
@@ -284,6 +317,7 @@ mod tests {
         let human = OracleSettings {
             kind: OracleKind::Human,
             http: None,
+            ..OracleSettings::default()
         };
         let msg = OracleSource::new(&human, None).unwrap_err().to_string();
         assert!(msg.contains("sain run"), "{msg}");

@@ -26,6 +26,16 @@ pub struct OracleBriefing<'a> {
     pub target: &'a Annotation,
     /// The agent's current RGB view.
     pub view: &'a RgbImage,
+    /// Target pixels in the current frame's instance-id image.
+    pub target_visible_pixels: usize,
+    /// Geodesic distance from the agent to the nearest target view point, metres.
+    pub distance_to_target_m: f64,
+    /// The rules oracle's route answer from the agent's pose, when the answerer asked for
+    /// it ([`Answerer::wants_route_description`]).
+    pub route_description: Option<&'a str>,
+    /// A seed for the answerer's own random choices, fixed by the episode and the question
+    /// index (the same episode gives the same seeds).
+    pub choice_seed: u64,
 }
 
 /// An answerer's reply.
@@ -56,4 +66,10 @@ pub trait Answerer: Send {
 
     /// Answers one question.
     fn answer(&mut self, briefing: &OracleBriefing) -> Result<Reply, AnswererError>;
+
+    /// True when the answerer needs the rules oracle's route answer in its briefing (as the
+    /// public benchmark's NPC, which gives its LLM the path description).
+    fn wants_route_description(&self) -> bool {
+        false
+    }
 }
