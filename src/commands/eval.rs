@@ -20,7 +20,7 @@ use sain_eval::merge::merge_runs;
 use sain_eval::metrics::SuccessConfig;
 use sain_eval::model_set::ModelSource;
 use sain_eval::oracle::{OracleKind, OracleSource};
-use sain_eval::preset::Preset;
+use sain_eval::preset::TablePreset;
 use sain_eval::records::{record_keys, write_records, RecordWriter};
 use sain_eval::reference::{ExpertRunner, EXPERT_VARIANT};
 use sain_eval::report::{build_report, Report, ReportOptions};
@@ -70,7 +70,7 @@ pub struct RunArgs {
     /// Table preset: main, budget, ablation or failures (default main, or the run's own when
     /// resuming).
     #[arg(long)]
-    pub preset: Option<Preset>,
+    pub preset: Option<TablePreset>,
     /// Comma-separated variants instead of the preset's (the preset still sets the layout).
     /// Agent variants: fbe, vlfm, sain-d0, sain-d1, sain-d, info-only, info-route,
     /// info-disamb, balanced, no-similarity-verifier, no-room, no-route, no-history,
@@ -412,7 +412,7 @@ fn write_report(
 
 fn print_report(report: &Report) -> Result<()> {
     outln!("## {}\n", report.title);
-    if report.preset == Some(Preset::Failures) {
+    if report.preset == Some(TablePreset::Failures) {
         outln!("{}", report.failure_table_markdown());
     }
     outln!("{}", report.results_table_markdown());

@@ -153,9 +153,9 @@ struct CandidateRecord<'a> {
     frames_seen: usize,
 }
 
-/// `episode.json`.
+/// `episode.json` of `sain run` (the benchmark's per-episode record is `sain_eval::records::EpisodeRecord`).
 #[derive(Serialize)]
-struct EpisodeRecord<'a> {
+struct EpisodeJson<'a> {
     episode_id: &'a str,
     instruction: &'a str,
     house_seed: u64,
@@ -430,7 +430,7 @@ fn write_record(
     run: &AgentRun,
     wall_time_s: f64,
 ) -> Result<()> {
-    let record = EpisodeRecord {
+    let record = EpisodeJson {
         episode_id: &episode.episode_id,
         instruction: &episode.instruction,
         house_seed: episode.house_seed,

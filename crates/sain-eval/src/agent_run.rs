@@ -364,7 +364,7 @@ impl crate::batch::EpisodeRunner for AgentRunner {
 mod tests {
     use super::*;
     use crate::eval_set::EvalSet;
-    use sain_core::maps::AgentMaps as PipelineMaps;
+    use sain_core::maps::MapSet;
     use sain_core::DepthFrame;
 
     #[test]
@@ -372,8 +372,7 @@ mod tests {
         let episode = &EvalSet::Ci.generate().unwrap()[1];
         let config = preset_config("sain-d").unwrap();
         let maps = &config.maps;
-        let mut pipeline =
-            PipelineMaps::new(maps.obstacle, maps.object, maps.graph, maps.room).unwrap();
+        let mut pipeline = MapSet::new(maps.obstacle, maps.object, maps.graph, maps.room).unwrap();
         let world = WorldConfig {
             max_steps: 60,
             ..WorldConfig::default()

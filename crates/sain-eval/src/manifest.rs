@@ -7,7 +7,7 @@ use sain_sim::episode::Episode;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::preset::Preset;
+use crate::preset::TablePreset;
 use crate::shard::Shard;
 
 /// Version of the manifest schema written by this build.
@@ -35,7 +35,7 @@ pub struct RunManifest {
     /// Must equal [`MANIFEST_SCHEMA_VERSION`].
     pub schema_version: u32,
     /// The table layout of the reports (`None`: a plain list of variants).
-    pub preset: Option<Preset>,
+    pub preset: Option<TablePreset>,
     /// The episode set.
     pub episodes: EpisodeSetInfo,
     /// The variants, in report order.
@@ -108,7 +108,7 @@ pub fn fnv1a_hex(bytes: &[u8]) -> String {
 impl RunManifest {
     /// The manifest of a run of `variants` on `episodes` (from `source`) with `settings`.
     pub fn new(
-        preset: Option<Preset>,
+        preset: Option<TablePreset>,
         source: &str,
         episodes: &[Episode],
         variants: &[String],
@@ -260,7 +260,7 @@ mod tests {
         let episodes: Vec<Episode> = ids.iter().map(|id| fake_episode(id, 4.0)).collect();
         let variants: Vec<String> = variants.iter().map(|v| v.to_string()).collect();
         RunManifest::new(
-            Some(Preset::Main),
+            Some(TablePreset::Main),
             "set:ci",
             &episodes,
             &variants,

@@ -38,7 +38,7 @@ const NON_SAIN_VARIANTS: [&str; 3] = ["fbe", "vlfm", "expert"];
 /// A table of the paper.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum Preset {
+pub enum TablePreset {
     /// Table I: main IIGN results.
     Main,
     /// Table II: dialogue-budget analysis.
@@ -57,30 +57,30 @@ pub struct UnknownPreset {
     pub name: String,
 }
 
-impl Preset {
+impl TablePreset {
     /// All presets, in the paper's order.
-    pub const ALL: [Preset; 4] = [
-        Preset::Main,
-        Preset::Budget,
-        Preset::Ablation,
-        Preset::Failures,
+    pub const ALL: [TablePreset; 4] = [
+        TablePreset::Main,
+        TablePreset::Budget,
+        TablePreset::Ablation,
+        TablePreset::Failures,
     ];
 
     /// The name used on the command line and in manifests.
     pub fn name(self) -> &'static str {
         match self {
-            Preset::Main => "main",
-            Preset::Budget => "budget",
-            Preset::Ablation => "ablation",
-            Preset::Failures => "failures",
+            TablePreset::Main => "main",
+            TablePreset::Budget => "budget",
+            TablePreset::Ablation => "ablation",
+            TablePreset::Failures => "failures",
         }
     }
 
     /// The variants of the table, in row order.
     pub fn variants(self) -> &'static [&'static str] {
         match self {
-            Preset::Main => &["fbe", "vlfm", "sain-d0", "sain-d1", "sain-d"],
-            Preset::Budget | Preset::Failures => &[
+            TablePreset::Main => &["fbe", "vlfm", "sain-d0", "sain-d1", "sain-d"],
+            TablePreset::Budget | TablePreset::Failures => &[
                 "sain-d0",
                 "info-only",
                 "info-route",
@@ -88,7 +88,7 @@ impl Preset {
                 "balanced",
                 "sain-d",
             ],
-            Preset::Ablation => &[
+            TablePreset::Ablation => &[
                 "sain-d",
                 "no-similarity-verifier",
                 "no-room",
@@ -102,30 +102,30 @@ impl Preset {
     /// The table's caption.
     pub fn title(self) -> &'static str {
         match self {
-            Preset::Main => "Main IIGN benchmark results",
-            Preset::Budget => "Dialogue-budget analysis",
-            Preset::Ablation => "Module ablations of SAIN",
-            Preset::Failures => "Failure taxonomy (count (%) of failed episodes)",
+            TablePreset::Main => "Main IIGN benchmark results",
+            TablePreset::Budget => "Dialogue-budget analysis",
+            TablePreset::Ablation => "Module ablations of SAIN",
+            TablePreset::Failures => "Failure taxonomy (count (%) of failed episodes)",
         }
     }
 
     /// Whether the table has a Budget column and budget-style labels ("No Dialogue").
     pub fn shows_budget(self) -> bool {
-        matches!(self, Preset::Budget | Preset::Failures)
+        matches!(self, TablePreset::Budget | TablePreset::Failures)
     }
 }
 
-impl fmt::Display for Preset {
+impl fmt::Display for TablePreset {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
     }
 }
 
-impl FromStr for Preset {
+impl FromStr for TablePreset {
     type Err = UnknownPreset;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Preset::ALL
+        TablePreset::ALL
             .into_iter()
             .find(|p| p.name() == s)
             .ok_or_else(|| UnknownPreset { name: s.into() })
@@ -135,9 +135,9 @@ impl FromStr for Preset {
 /// The paper's row label of a variant ("SAIN-D", "Info Only", "w/o Route Bonus", ...). In the
 /// budget and failure tables SAIN-D0 is labelled "No Dialogue" as in the paper. Unknown names
 /// are returned unchanged.
-pub fn variant_label(variant: &str, preset: Option<Preset>) -> String {
+pub fn variant_label(variant: &str, preset: Option<TablePreset>) -> String {
     let label = match variant {
-        "sain-d0" if preset.is_some_and(Preset::shows_budget) => "No Dialogue",
+        "sain-d0" if preset.is_some_and(TablePreset::shows_budget) => "No Dialogue",
         "expert" => "Expert (shortest path, upper bound)",
         other => sain_core::agent::find_preset(other).map_or(other, |p| p.label),
     };
@@ -170,10 +170,10 @@ mod tests {
 
     #[test]
     fn preset_names_round_trip_and_unknown_is_an_error() {
-        for p in Preset::ALL {
-            assert_eq!(p.name().parse::<Preset>(), Ok(p));
+        for p in TablePreset::ALL {
+            assert_eq!(p.name().parse::<TablePreset>(), Ok(p));
         }
-        let err = "tables".parse::<Preset>().unwrap_err();
+        let err = "tables".parse::<TablePreset>().unwrap_err();
         assert!(err.to_string().contains("tables"));
     }
 
@@ -190,15 +190,15 @@ mod tests {
             "SAIN-D (paper grounding)"
         );
         assert_eq!(
-            variant_label("sain-d0", Some(Preset::Budget)),
+            variant_label("sain-d0", Some(TablePreset::Budget)),
             "No Dialogue"
         );
-        assert_eq!(variant_label("sain-d0", Some(Preset::Main)), "SAIN-D0");
+        assert_eq!(variant_label("sain-d0", Some(TablePreset::Main)), "SAIN-D0");
     }
 
     #[test]
     fn every_preset_variant_is_a_known_agent_variant_with_a_label() {
-        for p in Preset::ALL {
+        for p in TablePreset::ALL {
             for v in p.variants() {
                 assert!(AGENT_VARIANTS.contains(v), "{v}");
                 assert_ne!(variant_label(v, Some(p)), *v);
@@ -208,9 +208,9 @@ mod tests {
 
     #[test]
     fn budget_tables_call_sain_d0_no_dialogue() {
-        assert_eq!(variant_label("sain-d0", Some(Preset::Main)), "SAIN-D0");
+        assert_eq!(variant_label("sain-d0", Some(TablePreset::Main)), "SAIN-D0");
         assert_eq!(
-            variant_label("sain-d0", Some(Preset::Budget)),
+            variant_label("sain-d0", Some(TablePreset::Budget)),
             "No Dialogue"
         );
         assert_eq!(variant_label("sain-d0", None), "SAIN-D0");

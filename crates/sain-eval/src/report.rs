@@ -16,7 +16,9 @@ use crate::metrics::{
     aggregate, bootstrap_ci, failure_table, mean, spl_pct_values, sr_pct_values, AggregateMetrics,
     EpisodeMetrics, FailureKind, FailureTable,
 };
-use crate::preset::{in_sain_family, variant_budget, variant_label, Preset, MSP_BASELINE_VARIANT};
+use crate::preset::{
+    in_sain_family, variant_budget, variant_label, TablePreset, MSP_BASELINE_VARIANT,
+};
 use crate::records::EpisodeRecord;
 
 /// Settings of the bootstrap intervals.
@@ -77,7 +79,7 @@ pub struct Report {
     /// Caption.
     pub title: String,
     /// The table layout.
-    pub preset: Option<Preset>,
+    pub preset: Option<TablePreset>,
     /// Episodes in the run's set.
     pub episodes: usize,
     /// The MSP baseline variant, when the run has it.
@@ -94,7 +96,7 @@ pub fn build_report(
     records: &[EpisodeRecord],
     variants: &[String],
     episode_ids: &[String],
-    preset: Option<Preset>,
+    preset: Option<TablePreset>,
     options: &ReportOptions,
 ) -> Report {
     let position: HashMap<&str, usize> = episode_ids
@@ -130,7 +132,7 @@ pub fn build_report(
     }
     Report {
         title: preset
-            .map_or("Benchmark results", Preset::title)
+            .map_or("Benchmark results", TablePreset::title)
             .to_string(),
         preset,
         episodes: episode_ids.len(),
@@ -144,7 +146,7 @@ fn row(
     variant: &str,
     records: &[&EpisodeRecord],
     set_size: usize,
-    preset: Option<Preset>,
+    preset: Option<TablePreset>,
     options: &ReportOptions,
 ) -> ReportRow {
     let metrics: Vec<EpisodeMetrics> = records.iter().map(|r| r.metrics()).collect();
@@ -200,7 +202,7 @@ fn count_pct(table: &FailureTable, kind: FailureKind) -> String {
 
 impl Report {
     fn budget_column(&self) -> bool {
-        self.preset.is_some_and(Preset::shows_budget)
+        self.preset.is_some_and(TablePreset::shows_budget)
     }
 
     /// The paper-layout results table: Method | SR | SPL | OS | NE | Steps | Avg Q | MSP (with
@@ -345,7 +347,7 @@ impl Report {
                 .map(|p| format!(", preset `{p}`"))
                 .unwrap_or_default()
         );
-        let failures_first = self.preset == Some(Preset::Failures);
+        let failures_first = self.preset == Some(TablePreset::Failures);
         if failures_first {
             let _ = writeln!(out, "## Failure taxonomy (count (%) of failed episodes)\n");
             let _ = writeln!(out, "{}", self.failure_table_markdown());
@@ -495,7 +497,7 @@ mod tests {
             &records,
             &variants(&["fbe", "sain-d0", "sain-d"]),
             &ids(10),
-            Some(Preset::Main),
+            Some(TablePreset::Main),
             &ReportOptions::default(),
         );
         let names: Vec<&str> = report.rows.iter().map(|r| r.label.as_str()).collect();
@@ -523,7 +525,7 @@ mod tests {
             &records,
             &variants(&["sain-d"]),
             &ids(4),
-            Some(Preset::Ablation),
+            Some(TablePreset::Ablation),
             &ReportOptions::default(),
         );
         assert_eq!(report.rows[0].msp, None);
@@ -569,7 +571,7 @@ mod tests {
             &records,
             &variants(&["sain-d0", "balanced"]),
             &ids(2),
-            Some(Preset::Budget),
+            Some(TablePreset::Budget),
             &ReportOptions::default(),
         );
         let table = report.results_table_markdown();
@@ -609,7 +611,7 @@ mod tests {
             &records,
             &variants(&["sain-d", "fbe"]),
             &ids(2),
-            Some(Preset::Main),
+            Some(TablePreset::Main),
             &ReportOptions::default(),
         );
         let table = report.cost_table_markdown().unwrap();
@@ -625,7 +627,7 @@ mod tests {
             &variant_records("fbe", 2, 0, 0),
             &variants(&["fbe"]),
             &ids(2),
-            Some(Preset::Main),
+            Some(TablePreset::Main),
             &ReportOptions::default(),
         );
         assert!(without.cost_table_markdown().is_none());
@@ -654,7 +656,7 @@ mod tests {
             &records,
             &variants(&["sain-d"]),
             &ids(5),
-            Some(Preset::Failures),
+            Some(TablePreset::Failures),
             &ReportOptions::default(),
         );
         let table = report.failure_table_markdown();
@@ -674,7 +676,7 @@ mod tests {
             &records,
             &variants(&["sain-d0", "no-similarity-verifier"]),
             &ids(3),
-            Some(Preset::Ablation),
+            Some(TablePreset::Ablation),
             &ReportOptions::default(),
         );
         let csv = report.csv();

@@ -20,7 +20,7 @@ use thiserror::Error;
 
 use crate::manifest::{ManifestError, RunManifest};
 use crate::plot::{points_from_report, write_plot, PlotError, PlotSpec};
-use crate::preset::Preset;
+use crate::preset::TablePreset;
 use crate::records::{
     read_records, truncate_damaged_tail, DamagedTail, EpisodeRecord, RecordError, RecordKey,
 };
@@ -302,7 +302,7 @@ impl RunFolder {
         ];
         let plot_path = self.dir.join(PLOT_FILE);
         let title = match report.preset {
-            Some(Preset::Budget | Preset::Failures) => {
+            Some(TablePreset::Budget | TablePreset::Failures) => {
                 "SR and SPL against the question budget (Avg Q)".to_string()
             }
             Some(p) => format!("SR and SPL against Avg Q ({p} preset)"),

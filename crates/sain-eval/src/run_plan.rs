@@ -9,7 +9,7 @@ use thiserror::Error;
 use crate::agent_run::AgentRunner;
 use crate::batch::{EpisodeRun, EpisodeRunner, RunError};
 use crate::manifest::RunManifest;
-use crate::preset::{Preset, AGENT_VARIANTS};
+use crate::preset::{TablePreset, AGENT_VARIANTS};
 use crate::reference::{ExpertRunner, EXPERT_VARIANT};
 
 /// Worker threads allowed per core without `--force-jobs` (MAX_JOBS_PER_CORE): more only
@@ -92,13 +92,13 @@ pub fn check_variants(variants: &[String]) -> Result<(), RunPlanError> {
 /// of the manifest of the run it resumes (`previous`), else the main preset.
 pub fn resolve_variants(
     variants: &[String],
-    preset: Option<Preset>,
+    preset: Option<TablePreset>,
     previous: Option<&RunManifest>,
-) -> (Option<Preset>, Vec<String>) {
+) -> (Option<TablePreset>, Vec<String>) {
     let resolved_preset = preset
         .or(previous.and_then(|m| m.preset))
-        .or_else(|| (variants.is_empty() && previous.is_none()).then_some(Preset::Main));
-    let names = |p: Preset| p.variants().iter().map(|v| v.to_string()).collect();
+        .or_else(|| (variants.is_empty() && previous.is_none()).then_some(TablePreset::Main));
+    let names = |p: TablePreset| p.variants().iter().map(|v| v.to_string()).collect();
     let resolved: Vec<String> = if !variants.is_empty() {
         variants.to_vec()
     } else if let Some(p) = preset {
@@ -106,7 +106,7 @@ pub fn resolve_variants(
     } else if let Some(m) = previous {
         m.variants.clone()
     } else {
-        names(Preset::Main)
+        names(TablePreset::Main)
     };
     (resolved_preset, resolved)
 }
@@ -179,7 +179,7 @@ mod tests {
             .to_string()
             .contains("twice"));
         let (preset, variants) = resolve_variants(&[], None, None);
-        assert_eq!(preset, Some(Preset::Main));
+        assert_eq!(preset, Some(TablePreset::Main));
         check_variants(&variants).unwrap();
         let (preset, variants) = resolve_variants(&twice[..1], None, None);
         assert_eq!((preset, variants), (None, twice[..1].to_vec()));

@@ -18,6 +18,7 @@ use glam::DVec2;
 use crate::geometry::{Footprint, Rect};
 use crate::house::House;
 use crate::navigation::{NavError, NavigationConfig};
+use sain_types::cell_walk::{walk_cells, CellRole};
 
 /// Most cells a grid may have (guards against absurd bounds or cell sizes).
 pub const MAX_GRID_CELLS: u64 = 50_000_000;
@@ -424,10 +425,6 @@ impl NavGrid {
         if self.index_of(a).is_none() || self.index_of(b).is_none() {
             return false;
         }
-        let (ax, ay) = (a.0 as i64, a.1 as i64);
-        let (dx, dy) = (b.0 as i64 - ax, b.1 as i64 - ay);
-        let (nx, ny) = (dx.abs(), dy.abs());
-        let (sx, sy) = (dx.signum(), dy.signum());
         let w = self.width as i64;
         let free = |x: i64, y: i64| -> bool {
             // Inside the bounding box of two on-grid cells, so on the grid.
@@ -436,30 +433,14 @@ impl NavGrid {
                 .copied()
                 .unwrap_or(false)
         };
-        let (mut x, mut y) = (ax, ay);
-        let (mut ix, mut iy) = (0i64, 0i64);
-        while ix < nx || iy < ny {
-            let decision = (1 + 2 * ix) * ny - (1 + 2 * iy) * nx;
-            if decision == 0 {
-                if !free(x + sx, y) || !free(x, y + sy) {
-                    return false;
-                }
-                x += sx;
-                y += sy;
-                ix += 1;
-                iy += 1;
-            } else if decision < 0 {
-                x += sx;
-                ix += 1;
-            } else {
-                y += sy;
-                iy += 1;
-            }
-            if (ix < nx || iy < ny) && !free(x, y) {
-                return false;
-            }
-        }
-        true
+        walk_cells(
+            (a.0 as i64, a.1 as i64),
+            (b.0 as i64, b.1 as i64),
+            |x, y, role| match role {
+                CellRole::Start | CellRole::End => true,
+                CellRole::CornerSide | CellRole::Between => free(x, y),
+            },
+        )
     }
 }
 

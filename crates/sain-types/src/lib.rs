@@ -9,6 +9,7 @@
 
 pub mod action;
 pub mod camera;
+pub mod cell_walk;
 pub mod geometry;
 pub mod image;
 pub mod observation;

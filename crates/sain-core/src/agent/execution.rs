@@ -274,7 +274,7 @@ fn approach(
     let Ok(nav) = ep
         .state
         .motion
-        .nav_grid(&ep.maps.obstacles, &[pose.position_m, centroid])
+        .planner_grid(&ep.maps.obstacles, &[pose.position_m, centroid])
     else {
         return Some((failed(ep), goal));
     };
@@ -354,7 +354,7 @@ fn visit_pending(
         let nav = ep
             .state
             .motion
-            .nav_grid(&ep.maps.obstacles, &[here, c2])
+            .planner_grid(&ep.maps.obstacles, &[here, c2])
             .ok();
         let waypoint = nav.and_then(|nav| {
             pending_waypoint(

@@ -5,8 +5,8 @@ use sain_types::{Action, Pose2};
 
 use crate::control::stuck::{freer_side, mark_blocked_ahead};
 use crate::control::{
-    BlockedOverlay, ControlConfig, ControlError, FollowStep, NavGrid, PathFollower, PlanGoal,
-    PlannedPath, Planner, Recovery, StuckDetector, StuckEvent,
+    BlockedOverlay, ControlConfig, ControlError, FollowStep, PathFollower, PlanGoal, PlannedPath,
+    Planner, PlannerGrid, Recovery, StuckDetector, StuckEvent,
 };
 use crate::maps::ObstacleMap;
 
@@ -85,7 +85,7 @@ impl Motion {
             }
             StuckEvent::Stuck(_) => {
                 mark_blocked_ahead(overlay, after, &self.config.stuck);
-                let side = match self.nav_grid(map, &[after.position_m]) {
+                let side = match self.planner_grid(map, &[after.position_m]) {
                     Ok(nav) => {
                         freer_side(&nav, after, 1.0, self.config.planner.unknown_traversable)
                     }
@@ -124,8 +124,12 @@ impl Motion {
     }
 
     /// The navigation grid around the explored area and `points`.
-    pub fn nav_grid(&self, map: &ObstacleMap, points: &[DVec2]) -> Result<NavGrid, ControlError> {
-        NavGrid::around(map, points, NAV_MARGIN_M, self.overlay.as_ref())
+    pub fn planner_grid(
+        &self,
+        map: &ObstacleMap,
+        points: &[DVec2],
+    ) -> Result<PlannerGrid, ControlError> {
+        PlannerGrid::around(map, points, NAV_MARGIN_M, self.overlay.as_ref())
     }
 
     /// Follows an already planned path (from the approach helpers) for one step.
@@ -161,7 +165,7 @@ impl Motion {
             .is_none_or(|(g, r)| g.distance(goal_in_odom_m) > 0.25 || (r - radius_m).abs() > 1e-9);
         let stale = step_index.saturating_sub(self.planned_at_step) >= self.replan_every_steps;
         if moved || stale || self.follower.is_done() {
-            let Ok(nav) = self.nav_grid(map, &[pose.position_m, goal_in_odom_m]) else {
+            let Ok(nav) = self.planner_grid(map, &[pose.position_m, goal_in_odom_m]) else {
                 return MoveStep::Unreachable;
             };
             let goal = PlanGoal::Point {

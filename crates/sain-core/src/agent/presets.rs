@@ -4,8 +4,8 @@ use super::budget::QuestionBudget;
 use super::config::{AgentConfig, Policy, VerifierKind};
 use crate::route::HeadingFallback;
 
-/// A named variant and what it is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// A named variant, what it is, and the settings that define it.
+#[derive(Debug, Clone, Copy)]
 pub struct Preset {
     /// The name used on the command line and in records (`sain-d`).
     pub name: &'static str,
@@ -13,87 +13,159 @@ pub struct Preset {
     pub label: &'static str,
     /// One line on what it changes.
     pub summary: &'static str,
+    /// The variant over `base` (the configured `[agent]`): only the settings that define it
+    /// (policy, budget, a switched-off module) change.
+    pub overrides: fn(&AgentConfig) -> AgentConfig,
 }
 
-/// Every preset, in the order of the paper's tables.
+impl PartialEq for Preset {
+    fn eq(&self, other: &Self) -> bool {
+        self.name == other.name
+    }
+}
+
+impl Eq for Preset {}
+
+/// Every preset, in the order of the paper's tables: the one list of variants and of what
+/// each changes.
 pub const PRESETS: [Preset; 15] = [
     Preset {
         name: "fbe",
         label: "FBE",
         summary: "nearest frontier, stop at the first detection of the category",
+        overrides: |base| baseline(base, Policy::Fbe),
     },
     Preset {
         name: "vlfm",
         label: "VLFM",
         summary: "value-map frontier ranking, stop at the first detection",
+        overrides: |base| baseline(base, Policy::Vlfm),
     },
     Preset {
         name: "sain-d0",
         label: "SAIN-D0",
         summary: "SAIN without dialogue, budget (0,0,0)",
+        overrides: |base| with_budget(base, QuestionBudget::none()),
     },
     Preset {
         name: "sain-d1",
         label: "SAIN-D1",
         summary: "SAIN with one information question, budget (1,0,0)",
+        overrides: |base| with_budget(base, QuestionBudget::new(Some(1), Some(0), Some(0))),
     },
     Preset {
         name: "sain-d",
         label: "SAIN-D",
         summary: "SAIN with budget (1,inf,inf)",
+        overrides: sain_d,
     },
     Preset {
         name: "info-only",
         label: "Info Only",
         summary: "budget (1,0,0)",
+        overrides: |base| with_budget(base, QuestionBudget::new(Some(1), Some(0), Some(0))),
     },
     Preset {
         name: "info-route",
         label: "Info+Route",
         summary: "budget (1,3,0)",
+        overrides: |base| with_budget(base, QuestionBudget::new(Some(1), Some(3), Some(0))),
     },
     Preset {
         name: "info-disamb",
         label: "Info+Disamb",
         summary: "budget (1,0,3)",
+        overrides: |base| with_budget(base, QuestionBudget::new(Some(1), Some(0), Some(3))),
     },
     Preset {
         name: "balanced",
         label: "Balanced",
         summary: "budget (1,1,1)",
+        overrides: |base| with_budget(base, QuestionBudget::new(Some(1), Some(1), Some(1))),
     },
     Preset {
         name: "no-similarity-verifier",
         label: "w/o Similarity Verifier",
-        summary:
-            "SAIN-D with a direct yes/uncertain/no VLM prompt instead of the similarity verifier",
+        summary: "SAIN-D with a direct yes/uncertain/no VLM prompt instead of the similarity verifier",
+        overrides: |base| {
+            let mut c = sain_d(base);
+            c.perception.verifier = VerifierKind::Direct;
+            c
+        },
     },
     Preset {
         name: "no-room",
         label: "w/o Room Bonus",
         summary: "SAIN-D without the room prior M_room",
+        overrides: |base| {
+            let mut c = sain_d(base);
+            c.scoring.room_bonus = false;
+            c
+        },
     },
     Preset {
         name: "no-route",
         label: "w/o Route Bonus",
         summary: "SAIN-D without the route mask M_route",
+        overrides: |base| {
+            let mut c = sain_d(base);
+            c.scoring.route_bonus = false;
+            c
+        },
     },
     Preset {
         name: "no-history",
         label: "w/o History Bonus",
         summary: "SAIN-D without the history mask M_hist",
+        overrides: |base| {
+            let mut c = sain_d(base);
+            c.scoring.history_bonus = false;
+            c
+        },
     },
     Preset {
         name: "no-vqa-filter",
         label: "w/o VQA Filter",
         summary: "SAIN-D without the entropy-aware VQA gate",
+        overrides: |base| {
+            let mut c = sain_d(base);
+            c.perception.gate = None;
+            c
+        },
     },
     Preset {
         name: "sain-d-paper",
         label: "SAIN-D (paper grounding)",
         summary: "SAIN-D with the paper's route grounding: the matcher's choice alone, no heading fallback",
+        overrides: |base| {
+            let mut c = sain_d(base);
+            c.route.heading_fallback = HeadingFallback::Off;
+            c
+        },
     },
 ];
+
+/// `base` with the question budget `budget`.
+fn with_budget(base: &AgentConfig, budget: QuestionBudget) -> AgentConfig {
+    let mut c = base.clone();
+    c.dialogue.budget = budget;
+    c
+}
+
+/// SAIN-D: `base` with the budget (1, inf, inf).
+fn sain_d(base: &AgentConfig) -> AgentConfig {
+    with_budget(base, QuestionBudget::new(Some(1), None, None))
+}
+
+/// A baseline: `policy` with no dialogue, gate, verifier threshold or bonuses.
+fn baseline(base: &AgentConfig, policy: Policy) -> AgentConfig {
+    let mut c = with_budget(base, QuestionBudget::none());
+    c.policy = policy;
+    c.perception.gate = None;
+    c.perception.min_detection_score = BASELINE_MIN_DETECTION_SCORE;
+    c.scoring = c.scoring.with_bonuses(false, false, false);
+    c
+}
 
 /// Detector score the baselines need before they stop at a detection: without a gate or a
 /// verifier, a lower threshold lets single spurious boxes end most episodes within the spin.
@@ -123,71 +195,17 @@ pub fn preset_config(name: &str) -> Result<AgentConfig, UnknownPreset> {
 /// preset changes only the settings that define it (policy, budget, a switched-off module)
 /// and keeps every other setting of `base`.
 pub fn apply_preset(name: &str, base: &AgentConfig) -> Result<AgentConfig, UnknownPreset> {
-    let sain = |budget: QuestionBudget| {
-        let mut c = base.clone();
-        c.dialogue.budget = budget;
-        c
-    };
-    let sain_d = || sain(QuestionBudget::new(Some(1), None, None));
-    let baseline = |policy: Policy| {
-        let mut c = sain(QuestionBudget::none());
-        c.policy = policy;
-        c.perception.gate = None;
-        c.perception.min_detection_score = BASELINE_MIN_DETECTION_SCORE;
-        c.scoring = c.scoring.with_bonuses(false, false, false);
-        c
-    };
-    let config = match name {
-        "fbe" => baseline(Policy::Fbe),
-        "vlfm" => baseline(Policy::Vlfm),
-        "sain-d0" => sain(QuestionBudget::none()),
-        "sain-d1" | "info-only" => sain(QuestionBudget::new(Some(1), Some(0), Some(0))),
-        "sain-d" => sain_d(),
-        "info-route" => sain(QuestionBudget::new(Some(1), Some(3), Some(0))),
-        "info-disamb" => sain(QuestionBudget::new(Some(1), Some(0), Some(3))),
-        "balanced" => sain(QuestionBudget::new(Some(1), Some(1), Some(1))),
-        "no-similarity-verifier" => {
-            let mut c = sain_d();
-            c.perception.verifier = VerifierKind::Direct;
-            c
-        }
-        "no-room" => {
-            let mut c = sain_d();
-            c.scoring.room_bonus = false;
-            c
-        }
-        "no-route" => {
-            let mut c = sain_d();
-            c.scoring.route_bonus = false;
-            c
-        }
-        "no-history" => {
-            let mut c = sain_d();
-            c.scoring.history_bonus = false;
-            c
-        }
-        "no-vqa-filter" => {
-            let mut c = sain_d();
-            c.perception.gate = None;
-            c
-        }
-        "sain-d-paper" => {
-            let mut c = sain_d();
-            c.route.heading_fallback = HeadingFallback::Off;
-            c
-        }
-        _ => {
-            return Err(UnknownPreset {
-                name: name.to_string(),
-                known: PRESETS
-                    .iter()
-                    .map(|p| p.name)
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
-        }
-    };
-    Ok(config)
+    match find_preset(name) {
+        Some(preset) => Ok((preset.overrides)(base)),
+        None => Err(UnknownPreset {
+            name: name.to_string(),
+            known: PRESETS
+                .iter()
+                .map(|p| p.name)
+                .collect::<Vec<_>>()
+                .join(", "),
+        }),
+    }
 }
 
 #[cfg(test)]

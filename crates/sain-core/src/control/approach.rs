@@ -27,8 +27,8 @@ use glam::{DVec2, DVec3};
 use sain_types::{Action, Pose2};
 
 use super::{
-    turn_towards_yaw, ApproachConfig, CellClass, ControlError, NavGrid, PlanGoal, PlannedPath,
-    Planner,
+    turn_towards_yaw, ApproachConfig, CellClass, ControlError, PlanGoal, PlannedPath, Planner,
+    PlannerGrid,
 };
 use crate::maps::CellIndex;
 
@@ -77,7 +77,7 @@ pub enum ConfirmedStep {
 /// Applies the stop rule at a confirmed candidate (see the module docs).
 pub fn confirmed_step(
     planner: &mut Planner,
-    nav: &NavGrid,
+    nav: &PlannerGrid,
     pose: &Pose2,
     points_in_odom_m: &[DVec3],
     config: &ApproachConfig,
@@ -146,7 +146,7 @@ pub struct PendingWaypoint {
 /// reachable.
 pub fn pending_waypoint(
     planner: &mut Planner,
-    nav: &NavGrid,
+    nav: &PlannerGrid,
     start_in_odom_m: DVec2,
     points_in_odom_m: &[DVec3],
     config: &ApproachConfig,
@@ -231,9 +231,9 @@ mod tests {
 
     /// An 8 m x 8 m known room with a 0.5 m box at x in [6.0, 6.5], y in [3.75, 4.25],
     /// inflated by 0.1 m; returns the grid and the box's surface points at 0.4 m height.
-    fn room_with_box() -> (NavGrid, Vec<DVec3>) {
+    fn room_with_box() -> (PlannerGrid, Vec<DVec3>) {
         let g = GridGeometry::new(0.05, DVec2::ZERO, 160, 160).unwrap();
-        let mut nav = NavGrid::new(Grid::filled(g, CellClass::Free));
+        let mut nav = PlannerGrid::new(Grid::filled(g, CellClass::Free));
         for i in 0..g.cell_count() {
             let c = g.cell_of_linear(i);
             let p = g.odom_from_cell(c);

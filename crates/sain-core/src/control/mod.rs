@@ -3,19 +3,19 @@
 //! (the stop rule for a confirmed candidate, the verification waypoint for a pending one).
 //!
 //! Everything is in the odometry frame and free of I/O. Per step the agent builds a
-//! [`NavGrid`] from the obstacle map (and its [`BlockedOverlay`]), plans with the
+//! [`PlannerGrid`] from the obstacle map (and its [`BlockedOverlay`]), plans with the
 //! [`Planner`] when its goal changes or its path is blocked, follows the path with the
 //! [`PathFollower`], and feeds every action and the resulting pose to the
 //! [`StuckDetector`], which asks for a [`Recovery`] when the base stops making progress.
 //!
 //! ```
 //! use glam::DVec2;
-//! use sain_core::control::{CellClass, ControlConfig, NavGrid, PathFollower, PlanGoal, Planner};
+//! use sain_core::control::{CellClass, ControlConfig, PlannerGrid, PathFollower, PlanGoal, Planner};
 //! use sain_core::{Grid, GridGeometry};
 //! use sain_types::Pose2;
 //!
 //! let g = GridGeometry::new(0.05, DVec2::ZERO, 100, 100).unwrap();
-//! let nav = NavGrid::new(Grid::filled(g, CellClass::Free));
+//! let nav = PlannerGrid::new(Grid::filled(g, CellClass::Free));
 //! let config = ControlConfig::default();
 //! let mut planner = Planner::new(config.planner).unwrap();
 //! let path = planner
@@ -33,9 +33,9 @@ pub mod approach;
 pub mod config;
 pub mod controller;
 pub mod error;
-pub mod navgrid;
 pub mod overlay;
 pub mod planner;
+pub mod planner_grid;
 pub mod stuck;
 #[cfg(test)]
 mod testkit;
@@ -49,9 +49,9 @@ pub use controller::{
     action_towards, heading_error_rad, turn_towards_yaw, FollowStep, PathFollower,
 };
 pub use error::ControlError;
-pub use navgrid::{CellClass, ClearanceGrid, NavGrid};
 pub use overlay::BlockedOverlay;
 pub use planner::{line_of_sight, string_pull, PlanGoal, PlannedPath, Planner};
+pub use planner_grid::{CellClass, ClearanceGrid, PlannerGrid};
 pub use stuck::{
     freer_side, mark_blocked_ahead, Recovery, StuckDetector, StuckEvent, StuckReason, TurnSide,
 };
@@ -65,9 +65,9 @@ mod tests {
     use sain_types::Pose2;
 
     /// An 8 m x 6 m room with a wall from the floor edge up to y = 4 m at x in [3.4, 3.6].
-    fn world() -> NavGrid {
+    fn world() -> PlannerGrid {
         let g = GridGeometry::new(0.05, DVec2::ZERO, 160, 120).unwrap();
-        let mut nav = NavGrid::new(Grid::filled(g, CellClass::Free));
+        let mut nav = PlannerGrid::new(Grid::filled(g, CellClass::Free));
         for i in 0..g.cell_count() {
             let c = g.cell_of_linear(i);
             let p = g.odom_from_cell(c);
@@ -82,8 +82,8 @@ mod tests {
     /// Plans, follows, and replans on new obstacles and collisions; recovers when stuck.
     /// Returns the final pose, the actions and the collisions.
     fn run(
-        known: &mut NavGrid,
-        truth: &NavGrid,
+        known: &mut PlannerGrid,
+        truth: &PlannerGrid,
         start: Pose2,
         goal: DVec2,
         reveal_m: f64,
@@ -181,7 +181,7 @@ mod tests {
     fn timing_probe() {
         // A 20 m x 20 m window with a comb of walls; plans corner to corner.
         let g = GridGeometry::new(0.05, DVec2::ZERO, 400, 400).unwrap();
-        let mut nav = NavGrid::new(Grid::filled(g, CellClass::Free));
+        let mut nav = PlannerGrid::new(Grid::filled(g, CellClass::Free));
         for k in 1..8u32 {
             for y in 0..360 {
                 let y = if k % 2 == 0 { y + 40 } else { y };
@@ -279,7 +279,7 @@ mod tests {
     fn optimistic_planning_through_unknown_space_replans_as_it_sees() {
         let truth = world();
         let g = *truth.geometry();
-        let mut known = NavGrid::new(Grid::filled(g, CellClass::Unknown));
+        let mut known = PlannerGrid::new(Grid::filled(g, CellClass::Unknown));
         let start = Pose2::new(DVec2::new(1.0, 1.0), 0.0);
         let goal = DVec2::new(6.0, 1.0);
         let (end, actions, _) = run(&mut known, &truth, start, goal, 1.0);

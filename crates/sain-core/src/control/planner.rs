@@ -14,9 +14,10 @@ use std::collections::BinaryHeap;
 
 use glam::DVec2;
 
-use super::navgrid::ClearanceGrid;
-use super::{ControlError, NavGrid, PlannerConfig};
+use super::planner_grid::ClearanceGrid;
+use super::{ControlError, PlannerConfig, PlannerGrid};
 use crate::maps::CellIndex;
+use sain_types::cell_walk::walk_cells;
 
 /// Cost of a straight step, in cost units.
 const STRAIGHT: u64 = 1000;
@@ -98,45 +99,24 @@ fn octile_units(ax: i64, ay: i64, bx: i64, by: i64) -> u64 {
 
 /// Whether the straight segment between the centres of `a` and `b` touches only passable
 /// cells (a supercover walk: both side cells count when it passes exactly through a corner).
-pub fn line_of_sight(nav: &NavGrid, a: CellIndex, b: CellIndex, unknown_traversable: bool) -> bool {
-    let ok = |x: i64, y: i64| nav.passable_signed(x, y, unknown_traversable);
-    let (ax, ay, bx, by) = (a.x as i64, a.y as i64, b.x as i64, b.y as i64);
-    let (nx, ny) = ((bx - ax).abs(), (by - ay).abs());
-    let (sx, sy) = ((bx - ax).signum(), (by - ay).signum());
-    let (mut x, mut y) = (ax, ay);
-    if !ok(x, y) {
-        return false;
-    }
-    let (mut ix, mut iy) = (0i64, 0i64);
-    while ix < nx || iy < ny {
-        let decision = (1 + 2 * ix) * ny - (1 + 2 * iy) * nx;
-        if decision == 0 {
-            if !ok(x + sx, y) || !ok(x, y + sy) {
-                return false;
-            }
-            x += sx;
-            y += sy;
-            ix += 1;
-            iy += 1;
-        } else if decision < 0 {
-            x += sx;
-            ix += 1;
-        } else {
-            y += sy;
-            iy += 1;
-        }
-        if !ok(x, y) {
-            return false;
-        }
-    }
-    true
+pub fn line_of_sight(
+    nav: &PlannerGrid,
+    a: CellIndex,
+    b: CellIndex,
+    unknown_traversable: bool,
+) -> bool {
+    walk_cells(
+        (a.x as i64, a.y as i64),
+        (b.x as i64, b.y as i64),
+        |x, y, _| nav.passable_signed(x, y, unknown_traversable),
+    )
 }
 
 /// String-pulls a cell path: the cells to visit after the first, keeping a cell only where
 /// the straight segment from the previously kept cell to the following one is not clear.
 /// The last cell is always kept; a path of one cell gives nothing.
 pub fn string_pull(
-    nav: &NavGrid,
+    nav: &PlannerGrid,
     cells: &[CellIndex],
     unknown_traversable: bool,
 ) -> Vec<CellIndex> {
@@ -241,9 +221,9 @@ impl Planner {
     /// Runs `search` on the grid grown by the preferred clearance with the cost cap set.
     fn with_clearance<T>(
         &mut self,
-        nav: &NavGrid,
+        nav: &PlannerGrid,
         cap: u64,
-        search: impl FnOnce(&mut Self, &NavGrid) -> Result<T, ControlError>,
+        search: impl FnOnce(&mut Self, &PlannerGrid) -> Result<T, ControlError>,
     ) -> Result<T, ControlError> {
         let mut clearance = std::mem::take(&mut self.clearance);
         let wide = clearance.update(nav, self.config.preferred_clearance_m);
@@ -271,7 +251,7 @@ impl Planner {
     /// plain grid already has).
     pub fn plan(
         &mut self,
-        nav: &NavGrid,
+        nav: &PlannerGrid,
         start_in_odom_m: DVec2,
         goal: PlanGoal,
     ) -> Result<PlannedPath, ControlError> {
@@ -289,7 +269,7 @@ impl Planner {
 
     fn plan_on(
         &mut self,
-        nav: &NavGrid,
+        nav: &PlannerGrid,
         start_in_odom_m: DVec2,
         goal: PlanGoal,
     ) -> Result<PlannedPath, ControlError> {
@@ -365,7 +345,7 @@ impl Planner {
     /// `is_goal` holds (Dijkstra's search).
     pub fn plan_to_any(
         &mut self,
-        nav: &NavGrid,
+        nav: &PlannerGrid,
         start_in_odom_m: DVec2,
         is_goal: impl Fn(CellIndex) -> bool,
     ) -> Result<PlannedPath, ControlError> {
@@ -385,7 +365,7 @@ impl Planner {
 
     fn plan_with(
         &mut self,
-        nav: &NavGrid,
+        nav: &PlannerGrid,
         start_in_odom_m: DVec2,
         is_goal: impl Fn(i64, i64) -> bool,
         heuristic: impl Fn(i64, i64) -> u64,
@@ -423,7 +403,12 @@ impl Planner {
         Ok(self.finish(nav, start_in_odom_m, prefix))
     }
 
-    fn finish(&self, nav: &NavGrid, start_in_odom_m: DVec2, cells: Vec<CellIndex>) -> PlannedPath {
+    fn finish(
+        &self,
+        nav: &PlannerGrid,
+        start_in_odom_m: DVec2,
+        cells: Vec<CellIndex>,
+    ) -> PlannedPath {
         let unknown = self.config.unknown_traversable;
         let res = nav.geometry().resolution_m;
         let grid_length_m = cells
@@ -461,7 +446,7 @@ impl Planner {
 
     fn search(
         &mut self,
-        nav: &NavGrid,
+        nav: &PlannerGrid,
         start: CellIndex,
         is_goal: &impl Fn(i64, i64) -> bool,
         heuristic: &impl Fn(i64, i64) -> u64,
@@ -579,7 +564,7 @@ impl Planner {
 
 /// The passable cell nearest to a point within `radius_m` (ties: lowest row, then column).
 fn nearest_passable(
-    nav: &NavGrid,
+    nav: &PlannerGrid,
     point_in_odom_m: DVec2,
     radius_m: f64,
     unknown: bool,
@@ -605,7 +590,7 @@ fn nearest_passable(
 /// Floods the goal set from `from` (8-connected, no corner cutting) and returns its cell
 /// nearest to `point_in_odom_m` (ties: the one found first).
 fn nearest_in_goal_set(
-    nav: &NavGrid,
+    nav: &PlannerGrid,
     from: CellIndex,
     unknown: bool,
     in_goal: &impl Fn(i64, i64) -> bool,
@@ -649,9 +634,9 @@ mod tests {
     use crate::control::CellClass;
     use crate::maps::{Grid, GridGeometry};
 
-    fn open(w: u32, h: u32) -> NavGrid {
+    fn open(w: u32, h: u32) -> PlannerGrid {
         let g = GridGeometry::new(0.05, DVec2::ZERO, w, h).unwrap();
-        NavGrid::new(Grid::filled(g, CellClass::Free))
+        PlannerGrid::new(Grid::filled(g, CellClass::Free))
     }
 
     fn planner(unknown: bool) -> Planner {
@@ -743,7 +728,7 @@ mod tests {
         assert!(path.cells.iter().all(|c| wide.passable(*c, true)));
     }
 
-    fn assert_valid(nav: &NavGrid, path: &PlannedPath, unknown: bool) {
+    fn assert_valid(nav: &PlannerGrid, path: &PlannedPath, unknown: bool) {
         let start_blocked = !nav.passable(path.cells[0], unknown);
         let skip = usize::from(start_blocked);
         for w in path.cells.windows(2).skip(skip) {
@@ -983,7 +968,7 @@ mod tests {
     }
 
     /// Reference Dijkstra with the same move rules, floating-point costs.
-    fn reference_cost(nav: &NavGrid, s: CellIndex, t: CellIndex) -> Option<f64> {
+    fn reference_cost(nav: &PlannerGrid, s: CellIndex, t: CellIndex) -> Option<f64> {
         let g = nav.geometry();
         let n = g.cell_count();
         let mut d = vec![f64::INFINITY; n];
@@ -1033,7 +1018,7 @@ mod tests {
         fn astar_matches_dijkstra_on_random_grids(bits in proptest::collection::vec(0u8..10, 24 * 24)) {
             let g = GridGeometry::new(0.05, DVec2::ZERO, 24, 24).unwrap();
             let data = bits.iter().map(|b| if *b < 3 { CellClass::Blocked } else { CellClass::Free }).collect();
-            let mut nav = NavGrid::new(Grid::from_raw(g, data).unwrap());
+            let mut nav = PlannerGrid::new(Grid::from_raw(g, data).unwrap());
             let (s, t) = (CellIndex::new(0, 0), CellIndex::new(23, 23));
             nav.set(s, CellClass::Free);
             nav.set(t, CellClass::Free);

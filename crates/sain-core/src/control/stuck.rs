@@ -15,7 +15,7 @@ use std::collections::VecDeque;
 use glam::DVec2;
 use sain_types::{Action, Pose2};
 
-use super::{BlockedOverlay, ControlError, NavGrid, StuckConfig};
+use super::{BlockedOverlay, ControlError, PlannerGrid, StuckConfig};
 
 /// A side to turn to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -134,7 +134,7 @@ pub fn mark_blocked_ahead(
 
 /// The side with more passable cells within `radius_m` of the pose (left on a tie).
 pub fn freer_side(
-    nav: &NavGrid,
+    nav: &PlannerGrid,
     pose: &Pose2,
     radius_m: f64,
     unknown_traversable: bool,
@@ -219,10 +219,10 @@ mod tests {
     use crate::control::{CellClass, ControllerConfig, FollowStep, PathFollower};
     use crate::maps::{CellIndex, Grid, GridGeometry};
 
-    fn wall_world() -> NavGrid {
+    fn wall_world() -> PlannerGrid {
         // 4 x 4 m, a wall at x in [2.0, 2.1) m across the lower 3 m.
         let g = GridGeometry::new(0.05, DVec2::ZERO, 80, 80).unwrap();
-        let mut nav = NavGrid::new(Grid::filled(g, CellClass::Free));
+        let mut nav = PlannerGrid::new(Grid::filled(g, CellClass::Free));
         for y in 0..60 {
             nav.set(CellIndex::new(40, y), CellClass::Blocked);
             nav.set(CellIndex::new(41, y), CellClass::Blocked);

@@ -4,7 +4,7 @@
 use glam::DVec2;
 use sain_types::{Action, Pose2};
 
-use super::NavGrid;
+use super::PlannerGrid;
 
 /// Forward step, metres.
 pub const STEP_M: f64 = 0.25;
@@ -23,7 +23,7 @@ pub fn apply(pose: &Pose2, action: &Action) -> Pose2 {
 
 /// The pose after an action where a FORWARD into a non-free cell of `world` (checked every
 /// 2.5 cm along the step) does not move at all.
-pub fn apply_in(world: &NavGrid, pose: &Pose2, action: &Action) -> Pose2 {
+pub fn apply_in(world: &PlannerGrid, pose: &Pose2, action: &Action) -> Pose2 {
     let next = apply(pose, action);
     if *action != Action::Forward {
         return next;

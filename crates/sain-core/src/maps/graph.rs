@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 
 use super::distance::{chamfer_distance, CHAMFER_UNITS_PER_CELL};
 use super::grid::downsample_all;
+use super::grid::RING_8;
 use super::skeleton::{neighbour_counts, thin};
 use super::{CellIndex, Grid, GridGeometry, MapError};
 
@@ -117,17 +118,6 @@ pub struct TopologicalGraph {
     adjacency: Vec<Vec<usize>>,
 }
 
-const RING: [(i64, i64); 8] = [
-    (0, -1),
-    (1, -1),
-    (1, 0),
-    (1, 1),
-    (0, 1),
-    (-1, 1),
-    (-1, 0),
-    (-1, -1),
-];
-
 fn step_len(a: (i64, i64), b: (i64, i64)) -> f64 {
     if a.0 != b.0 && a.1 != b.1 {
         std::f64::consts::SQRT_2
@@ -193,7 +183,7 @@ impl Builder<'_> {
             }
             let mut next_path = None;
             let mut end_node = None;
-            for (dx, dy) in RING {
+            for (dx, dy) in RING_8 {
                 let s = (cur.0 + dx, cur.1 + dy);
                 if s == prev || !self.fg(s.0, s.1) {
                     continue;
@@ -329,7 +319,7 @@ fn prune_spurs(sk: &mut Grid<bool>, min_len_cells: f64, clearance: Option<&Grid<
         let mut junction_clearance = 0.0;
         while len <= min_len_cells + max_clearance {
             let mut next = None;
-            for (dx, dy) in RING {
+            for (dx, dy) in RING_8 {
                 let s = (cur.0 + dx, cur.1 + dy);
                 if s != prev && s != cur && sk.get_signed(s.0, s.1) == Some(&true) {
                     next = Some(s);
@@ -439,7 +429,7 @@ impl TopologicalGraph {
                 *m = id;
             }
             while let Some((cx, cy)) = stack.pop() {
-                for (dx, dy) in RING {
+                for (dx, dy) in RING_8 {
                     let (nx, ny) = (cx + dx, cy + dy);
                     let Some(j) = b.idx(nx, ny) else { continue };
                     if b.counts.get(j).copied().unwrap_or(0) >= 3
@@ -485,7 +475,7 @@ impl TopologicalGraph {
         for (id, pixels) in node_pixels.iter().enumerate() {
             let id = id as u32;
             for &q in pixels {
-                for (dx, dy) in RING {
+                for (dx, dy) in RING_8 {
                     let r = (q.0 + dx, q.1 + dy);
                     if !b.fg(r.0, r.1) {
                         continue;
@@ -524,7 +514,7 @@ impl TopologicalGraph {
             if let Some(v) = b.visited.get_mut(i) {
                 *v = true;
             }
-            for (dx, dy) in RING {
+            for (dx, dy) in RING_8 {
                 let r = (x + dx, y + dy);
                 let free = b.fg(r.0, r.1)
                     && b.node_at(r.0, r.1).is_none()

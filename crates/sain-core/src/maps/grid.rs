@@ -10,6 +10,19 @@ use serde::{Deserialize, Serialize};
 
 use super::MapError;
 
+/// The 8 neighbours of a cell as `(dx, dy)`, clockwise from `(0, -1)` (the order the
+/// skeleton's crossing-number tests and the graph's walks rely on).
+pub const RING_8: [(i64, i64); 8] = [
+    (0, -1),
+    (1, -1),
+    (1, 0),
+    (1, 1),
+    (0, 1),
+    (-1, 1),
+    (-1, 0),
+    (-1, -1),
+];
+
 /// Largest number of cells one grid may hold (a 400 m square at 0.05 m).
 pub const MAX_GRID_CELLS: u64 = 64_000_000;
 

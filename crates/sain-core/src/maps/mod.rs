@@ -41,6 +41,7 @@ pub mod pipeline;
 pub mod pocket;
 pub mod room;
 pub mod skeleton;
+#[cfg(any(test, feature = "testing"))]
 pub mod synthetic;
 pub mod value;
 pub mod view;
@@ -56,7 +57,7 @@ pub use object::{
     ObservationHistory,
 };
 pub use obstacle::{DepthFrame, ObstacleMap, ObstacleMapConfig};
-pub use pipeline::{AgentMaps, MapPipeline, MapTimings};
+pub use pipeline::{MapPipeline, MapSet, MapTimings};
 pub use pocket::PocketSizer;
 pub use room::{segment_rooms, Room, RoomId, RoomLabel, RoomMap, RoomMapConfig, Segmentation};
 pub use value::ValueMap;

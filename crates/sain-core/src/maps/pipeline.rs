@@ -1,7 +1,7 @@
 //! One map pipeline: a frame goes into the obstacle/explored map with its frontiers, the
 //! value map V and the object map O; a refresh rebuilds the graph map G and the room map R
 //! from the navigable window. [`MapPipeline`] is that code path over borrowed maps: the
-//! agent's maps (`SainAgent`) and [`AgentMaps`] (what `sain maps` drives) both go through it,
+//! agent's maps (`SainAgent`) and [`MapSet`] (what `sain maps` drives) both go through it,
 //! so what `sain maps` times is what the agent runs.
 //!
 //! Every call returns the wall time it spent per map ([`MapTimings`]): a few `Instant`
@@ -36,8 +36,9 @@ impl MapTimings {
     }
 }
 
-/// The agent's structured maps, updated through one pipeline.
-pub struct AgentMaps {
+/// The five structured maps on their own (without the agent's route and history state),
+/// updated through one pipeline: what `sain maps` drives from recorded frames.
+pub struct MapSet {
     /// Obstacle and explored map with frontiers.
     pub obstacles: ObstacleMap,
     /// Value map V, on the obstacle map's grid.
@@ -51,7 +52,7 @@ pub struct AgentMaps {
     graph_config: GraphConfig,
 }
 
-impl AgentMaps {
+impl MapSet {
     /// Empty maps with these settings; errors if a setting is out of range.
     pub fn new(
         obstacle: ObstacleMapConfig,
@@ -193,7 +194,7 @@ mod tests {
         let scene = BoxScene::room(-3.0, -2.0, 3.0, 2.0, 0.1, 2.5)
             .with_box(DVec3::new(1.5, -0.3, 0.0), DVec3::new(2.0, 0.3, 0.6));
         let k = CameraIntrinsics::from_hfov(160, 120, 79f64.to_radians());
-        let mut maps = AgentMaps::new(
+        let mut maps = MapSet::new(
             ObstacleMapConfig {
                 size_m: 20.0,
                 ..Default::default()

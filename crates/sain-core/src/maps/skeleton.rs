@@ -6,20 +6,10 @@
 //! remaining redundant "staircase" cells (simple cells that are not end points), so that the skeleton is one cell
 //! wide; every removal keeps 8-connectivity.
 
+use super::grid::RING_8;
 use super::Grid;
 
 /// Neighbour bits, clockwise from north: N, NE, E, SE, S, SW, W, NW (row index grows south).
-const RING: [(i32, i32); 8] = [
-    (0, -1),
-    (1, -1),
-    (1, 0),
-    (1, 1),
-    (0, 1),
-    (-1, 1),
-    (-1, 0),
-    (-1, -1),
-];
-
 struct Tables {
     step1: [bool; 256],
     step2: [bool; 256],
@@ -51,8 +41,8 @@ const fn components_8(code: usize) -> usize {
         let mut j = i + 1;
         while j < 8 {
             if bit(code, i) == 1 && bit(code, j) == 1 {
-                let dx = RING[i].0 - RING[j].0;
-                let dy = RING[i].1 - RING[j].1;
+                let dx = RING_8[i].0 - RING_8[j].0;
+                let dy = RING_8[i].1 - RING_8[j].1;
                 if dx >= -1 && dx <= 1 && dy >= -1 && dy <= 1 {
                     let mut a = i;
                     while parent[a] != a {
@@ -126,7 +116,7 @@ impl Padded {
             }
         }
         let mut offsets = [0isize; 8];
-        for (o, (dx, dy)) in offsets.iter_mut().zip(RING) {
+        for (o, (dx, dy)) in offsets.iter_mut().zip(RING_8) {
             *o = dy as isize * pw as isize + dx as isize;
         }
         Self { pw, px, offsets }
@@ -290,8 +280,8 @@ pub fn neighbour_counts(image: &Grid<bool>) -> Vec<u8> {
                 continue;
             }
             let mut n = 0;
-            for (dx, dy) in RING {
-                if image.get_signed(x + dx as i64, y + dy as i64) == Some(&true) {
+            for (dx, dy) in RING_8 {
+                if image.get_signed(x + dx, y + dy) == Some(&true) {
                     n += 1;
                 }
             }
@@ -337,8 +327,8 @@ mod tests {
             labels[start] = n;
             while let Some(i) = stack.pop() {
                 let (x, y) = ((i as i64) % w, (i as i64) / w);
-                for (dx, dy) in RING {
-                    let (nx, ny) = (x + dx as i64, y + dy as i64);
+                for (dx, dy) in RING_8 {
+                    let (nx, ny) = (x + dx, y + dy);
                     if nx >= 0 && ny >= 0 && nx < w && ny < h {
                         let j = (ny * w + nx) as usize;
                         if img.as_slice()[j] && labels[j] == 0 {

@@ -8,18 +8,8 @@
 
 use std::collections::VecDeque;
 
+use super::grid::RING_8;
 use super::{Grid, MapError};
-
-const NEIGHBOURS_8: [(i64, i64); 8] = [
-    (0, -1),
-    (1, -1),
-    (1, 0),
-    (1, 1),
-    (0, 1),
-    (-1, 1),
-    (-1, 0),
-    (-1, -1),
-];
 
 fn check_same_size<A, B>(a: &Grid<A>, b: &Grid<B>) -> Result<(), MapError> {
     if a.width_cells() != b.width_cells() || a.height_cells() != b.height_cells() {
@@ -59,7 +49,7 @@ pub fn regional_maxima(
                 continue;
             }
             let vi = v.get(i).copied().unwrap_or(0);
-            let higher = NEIGHBOURS_8.iter().any(|&(dx, dy)| {
+            let higher = RING_8.iter().any(|&(dx, dy)| {
                 let (nx, ny) = (x + dx, y + dy);
                 if nx < 0 || ny < 0 || nx >= w || ny >= h {
                     return false;
@@ -90,7 +80,7 @@ pub fn regional_maxima(
         while let Some(i) = stack.pop() {
             plateau.push(i);
             let (x, y) = (i as i64 % w, i as i64 / w);
-            for (dx, dy) in NEIGHBOURS_8 {
+            for (dx, dy) in RING_8 {
                 let (nx, ny) = (x + dx, y + dy);
                 if nx < 0 || ny < 0 || nx >= w || ny >= h {
                     continue;
@@ -158,7 +148,7 @@ pub fn priority_flood(
         let i = i as usize;
         let l = lab.get(i).copied().unwrap_or(0);
         let (x, y) = (i as i64 % w, i as i64 / w);
-        for (dx, dy) in NEIGHBOURS_8 {
+        for (dx, dy) in RING_8 {
             let (nx, ny) = (x + dx, y + dy);
             if nx < 0 || ny < 0 || nx >= w || ny >= h {
                 continue;

@@ -1,7 +1,7 @@
 //! Every SAIN map rebuilt from a folder of frames (`sain maps`).
 //!
 //! Reads a [frames folder](crate::frames_folder) and drives the agent's map pipeline
-//! ([`sain_core::maps::AgentMaps`], with the `[agent]` configuration's map settings): every
+//! ([`sain_core::maps::MapSet`], with the `[agent]` configuration's map settings): every
 //! frame goes into the obstacle and explored map with its frontiers, the value map V and the
 //! object map O; the graph map G and the room map R are refreshed every few frames and at the
 //! end. Writes PNG drawings, `.npy` grids and a `maps.json` summary ([`MapsSummary`]) with
@@ -19,7 +19,7 @@ use std::time::Duration;
 
 use glam::DVec2;
 use sain_core::agent::config::MapsConfig;
-use sain_core::maps::{AgentMaps, MapError, MapTimings};
+use sain_core::maps::{MapError, MapSet, MapTimings};
 use sain_core::{
     DepthFrame, Detection, NodeKind, ObjectMap, ObstacleMap, ObstacleMapConfig, RoomMap,
     TopologicalGraph, ValueMap,
@@ -298,7 +298,7 @@ pub fn rebuild_maps(
     };
     let mut object_config = maps_config.object;
     object_config.max_depth_m = first.meta.depth_max_m;
-    let mut maps = AgentMaps::new(
+    let mut maps = MapSet::new(
         obstacle_config,
         object_config,
         maps_config.graph,
@@ -353,7 +353,7 @@ pub fn rebuild_maps(
     }
     refresh_timings.extend(maps.refresh_structure()?);
 
-    let AgentMaps {
+    let MapSet {
         obstacles,
         value,
         objects,

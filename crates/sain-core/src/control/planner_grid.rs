@@ -27,11 +27,11 @@ pub enum CellClass {
 
 /// A planning grid in the odometry frame.
 #[derive(Debug, Clone, PartialEq)]
-pub struct NavGrid {
+pub struct PlannerGrid {
     cells: Grid<CellClass>,
 }
 
-impl NavGrid {
+impl PlannerGrid {
     /// Wraps a grid of cell classes.
     pub fn new(cells: Grid<CellClass>) -> Self {
         Self { cells }
@@ -102,7 +102,7 @@ impl NavGrid {
     }
 
     /// The window of the obstacle map covering the explored rectangle and every given point,
-    /// grown by `margin_m` (see [`NavGrid::from_obstacle_map`]).
+    /// grown by `margin_m` (see [`PlannerGrid::from_obstacle_map`]).
     pub fn around(
         map: &ObstacleMap,
         points_in_odom_m: &[DVec2],
@@ -181,7 +181,7 @@ impl NavGrid {
 
     /// A copy with every cell within `radius_m` of a blocked cell blocked too (3-4 chamfer
     /// distance, so the margin is exact along the axes and up to 8 % short diagonally).
-    pub fn dilated(&self, radius_m: f64) -> NavGrid {
+    pub fn dilated(&self, radius_m: f64) -> PlannerGrid {
         if !(radius_m.is_finite() && radius_m > 0.0) {
             return self.clone();
         }
@@ -194,7 +194,7 @@ impl NavGrid {
             .map(|(c, &n)| if n { CellClass::Blocked } else { *c })
             .collect();
         match Grid::from_raw(g, data) {
-            Ok(cells) => NavGrid { cells },
+            Ok(cells) => PlannerGrid { cells },
             Err(_) => self.clone(),
         }
     }
@@ -206,7 +206,7 @@ impl NavGrid {
 }
 
 /// The planning grid with its blocked cells grown by a clearance radius (as
-/// [`NavGrid::dilated`]), kept up to date from one planning grid to the next: only the cells
+/// [`PlannerGrid::dilated`]), kept up to date from one planning grid to the next: only the cells
 /// near a cell whose blocked state changed (or near the window's new or lost edges) are
 /// re-tested, against the blocked cells under a fixed set of offsets.
 #[derive(Debug, Clone, Default)]
@@ -217,9 +217,9 @@ pub struct ClearanceGrid {
     /// Largest `|dx|` or `|dy|` of the offsets.
     reach: i64,
     /// The last planning grid, and per cell whether a blocked cell lies within the radius.
-    last: Option<(NavGrid, Vec<bool>)>,
+    last: Option<(PlannerGrid, Vec<bool>)>,
     /// The last grown grid.
-    wide: Option<NavGrid>,
+    wide: Option<PlannerGrid>,
     /// Cells to re-test (stamped with `epoch`).
     stamps: Vec<u32>,
     epoch: u32,
@@ -229,7 +229,7 @@ pub struct ClearanceGrid {
 impl ClearanceGrid {
     /// The grid `nav` with every cell within `radius_m` of a blocked cell (or of the grid's
     /// edge) blocked; equal to `nav.dilated(radius_m)`.
-    pub fn update(&mut self, nav: &NavGrid, radius_m: f64) -> &NavGrid {
+    pub fn update(&mut self, nav: &PlannerGrid, radius_m: f64) -> &PlannerGrid {
         if !(radius_m.is_finite() && radius_m > 0.0) {
             self.last = None;
             return self.wide.insert(nav.clone());
@@ -256,7 +256,7 @@ impl ClearanceGrid {
             .map(|(c, &n)| if n { CellClass::Blocked } else { *c })
             .collect();
         let wide = match Grid::from_raw(g, data) {
-            Ok(cells) => NavGrid { cells },
+            Ok(cells) => PlannerGrid { cells },
             Err(_) => nav.dilated(radius_m),
         };
         self.last = Some((nav.clone(), near));
@@ -290,9 +290,9 @@ impl ClearanceGrid {
     /// share their cell alignment or overlap too little for an update to pay.
     fn update_near(
         &mut self,
-        old: &NavGrid,
+        old: &PlannerGrid,
         old_near: Vec<bool>,
-        nav: &NavGrid,
+        nav: &PlannerGrid,
     ) -> Option<Vec<bool>> {
         let (g, og) = (*nav.geometry(), *old.geometry());
         let (dx, dy) = g.offset_of(&og)?;
@@ -411,7 +411,7 @@ impl ClearanceGrid {
 
 /// Per cell of `nav`, whether a blocked cell (or the grid's edge) lies within `radius_m`
 /// (3-4 chamfer distance), from one distance transform.
-fn near_blocked_full(nav: &NavGrid, radius_m: f64) -> Vec<bool> {
+fn near_blocked_full(nav: &PlannerGrid, radius_m: f64) -> Vec<bool> {
     let g = *nav.geometry();
     let open: Vec<bool> = nav
         .as_slice()
@@ -449,7 +449,7 @@ mod tests {
         map.paint([CellIndex::new(100, 100)], true);
         let mut overlay = BlockedOverlay::new(g);
         overlay.mark_disc(g.odom_from_cell(CellIndex::new(93, 93)), 0.0);
-        let nav = NavGrid::around(&map, &[], 0.5, Some(&overlay)).unwrap();
+        let nav = PlannerGrid::around(&map, &[], 0.5, Some(&overlay)).unwrap();
         let at = |c: CellIndex| nav.class(nav.cell_of(g.odom_from_cell(c)).unwrap());
         assert_eq!(at(CellIndex::new(95, 95)), CellClass::Free);
         assert_eq!(at(CellIndex::new(100, 100)), CellClass::Blocked);
@@ -509,14 +509,14 @@ mod tests {
                 .flat_map(|y| (x0..x1).map(move |x| CellIndex::new(x, y)))
                 .map(|c| *cells.get(c).unwrap())
                 .collect();
-            let nav = NavGrid::new(Grid::from_raw(g, data).unwrap());
+            let nav = PlannerGrid::new(Grid::from_raw(g, data).unwrap());
             for radius_m in [0.1, 0.1] {
                 let expected = nav.dilated(radius_m);
                 assert_eq!(clearance.update(&nav, radius_m), &expected, "step {step}");
             }
         }
         // Another radius, then no radius.
-        let nav = NavGrid::new(Grid::filled(base, CellClass::Free));
+        let nav = PlannerGrid::new(Grid::filled(base, CellClass::Free));
         assert_eq!(clearance.update(&nav, 0.23), &nav.dilated(0.23));
         assert_eq!(clearance.update(&nav, 0.0), &nav);
     }
