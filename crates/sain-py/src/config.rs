@@ -50,8 +50,8 @@ pub fn merge(base: &mut Value, overrides: Value) {
     }
 }
 
-/// `defaults` with `overrides` laid over it, read back as `T` (unknown keys are errors that
-/// name the key).
+/// `defaults` with `overrides` laid over it, read back as `T` (errors name the key and its
+/// path, e.g. `habitat_start.yaw_rad`).
 pub fn layered<T: Serialize + DeserializeOwned>(
     what: &str,
     defaults: &T,
@@ -60,7 +60,8 @@ pub fn layered<T: Serialize + DeserializeOwned>(
     let mut value = serde_json::to_value(defaults)
         .map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
     merge(&mut value, overrides);
-    serde_json::from_value(value).map_err(|e| PyValueError::new_err(format!("{what}: {e}")))
+    serde_path_to_error::deserialize(value)
+        .map_err(|e| PyValueError::new_err(format!("{what}: {e}")))
 }
 
 /// Removes and returns the table `key` of a settings object (empty when absent).

@@ -14,6 +14,7 @@ pub mod episode;
 pub mod generator;
 pub mod geodesic;
 pub mod geometry;
+pub mod habitat_frame;
 pub mod house;
 pub mod navgrid;
 pub mod navigation;

@@ -15,6 +15,7 @@ use thiserror::Error;
 use crate::episode::{check_episode, Episode, EpisodeInconsistency};
 use crate::generator::{generate_house, GeneratorConfig, GeneratorError};
 use crate::geodesic::GeodesicField;
+use crate::habitat_frame::HabitatStart;
 use crate::house::House;
 use crate::navigation::{NavError, NavigationConfig, Navigator};
 use crate::oracle::{
@@ -41,6 +42,11 @@ pub struct WorldConfig {
     pub max_questions: Option<u32>,
     /// Precision of the odometry pose in observations.
     pub odometry_precision: OdometryPrecision,
+    /// When set, the odometry is what habitat-lab's GPS and compass sensors report for an
+    /// episode that starts at this pose in habitat's world frame (float32 world positions and
+    /// rotations; see [`HabitatStart`]). Needs `odometry_precision = "float32"`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub habitat_start: Option<HabitatStart>,
 }
 
 /// Precision of the odometry pose (x, y, yaw) the world reports.
@@ -85,6 +91,7 @@ impl Default for WorldConfig {
             max_steps: 500,
             max_questions: None,
             odometry_precision: OdometryPrecision::Float64,
+            habitat_start: None,
         }
     }
 }
@@ -98,6 +105,14 @@ impl WorldConfig {
             .validate()
             .map_err(|e| WorldError::Config(e.to_string()))?;
         self.generator.validate()?;
+        if let Some(start) = &self.habitat_start {
+            start.validate().map_err(WorldError::Config)?;
+            if self.odometry_precision != OdometryPrecision::Float32 {
+                return Err(WorldError::Config(
+                    "habitat_start needs odometry_precision = \"float32\" (habitat's GPS and compass report float32)".into(),
+                ));
+            }
+        }
         if self.max_steps == 0 {
             return Err(WorldError::Config("max_steps must be at least 1".into()));
         }
@@ -461,11 +476,11 @@ impl EpisodeWorld {
     }
 
     fn observation(&self, answer: Option<String>) -> Observation {
-        let start = self.episode.start_pose();
-        let odom_pose = self
-            .config
-            .odometry_precision
-            .apply(start.relative(&self.pose));
+        let relative = self.episode.start_pose().relative(&self.pose);
+        let odom_pose = match &self.config.habitat_start {
+            Some(start) => start.odometry(relative),
+            None => self.config.odometry_precision.apply(relative),
+        };
         Observation {
             rgb: self.frame.rgb.clone(),
             depth_m: self.frame.depth_m.clone(),
@@ -659,6 +674,37 @@ mod tests {
         assert_eq!(out.observation.frame_id, 1);
         assert!((out.observation.odom_pose.yaw_rad - 30f64.to_radians()).abs() < 1e-9);
         assert_eq!(world.log().distance_to_goal_m.len(), 2);
+    }
+
+    #[test]
+    fn a_habitat_start_gives_habitat_gps_and_compass() {
+        let episode = first_episode();
+        let start = HabitatStart {
+            position_m: [3.7, 0.17, -8.3],
+            yaw_rad: 2.1,
+        };
+        let config = WorldConfig {
+            odometry_precision: OdometryPrecision::Float32,
+            habitat_start: Some(start),
+            ..WorldConfig::default()
+        };
+        let mut world = EpisodeWorld::new(&episode, &config).unwrap();
+        assert_eq!(world.reset().odom_pose.position_m, DVec2::ZERO);
+        for action in [Action::TurnLeft, Action::Forward, Action::Forward] {
+            let out = world.step(&action).unwrap();
+            let relative = episode.start_pose().relative(&world.pose_in_world());
+            assert_eq!(out.observation.odom_pose, start.odometry(relative));
+        }
+
+        let float64 = WorldConfig {
+            habitat_start: Some(start),
+            ..WorldConfig::default()
+        };
+        let msg = float64.validate().unwrap_err().to_string();
+        assert!(
+            msg.contains("habitat_start") && msg.contains("float32"),
+            "{msg}"
+        );
     }
 
     #[test]
