@@ -15,6 +15,7 @@ import numpy as np
 
 from .._native import Agent
 from .convert import HM3D_OBJECTNAV_CAMERA, HabitatCamera, from_habitat_observation
+from .model_set import check_model_set, model_objects
 
 #: HM3D ObjectNav's goal categories, in the order of ``objectgoal``.
 HM3D_OBJECTNAV_CATEGORIES = ("chair", "bed", "plant", "toilet", "tv_monitor", "sofa")
@@ -24,15 +25,6 @@ OBJECTNAV_ACTIONS: Dict[str, int] = {"stop": 0, "forward": 1, "turn_left": 2, "t
 
 #: Questions answered in a row inside one ``act`` before the agent is stopped.
 MAX_QUESTIONS_PER_ACT = 50
-
-
-def _serves_over_http(config: Any, trait: str) -> bool:
-    """Whether ``config`` (a dict, or a TOML path read by the native agent) may serve
-    ``trait`` over HTTP; a path is left to the agent to check."""
-    if isinstance(config, (str, bytes)) or hasattr(config, "__fspath__"):
-        return True
-    models = config.get("models") if isinstance(config, dict) else None
-    return isinstance(models, dict) and models.get(trait) == "http"
 
 
 class SainObjectNavAgent:
@@ -64,17 +56,14 @@ class SainObjectNavAgent:
         habitat_config: Any = None,
         models: Optional[Dict[str, Any]] = None,
     ) -> None:
-        self.models = dict(models or {})
-        unknown = set(self.models) - {"perception", "vlm", "language"}
-        if unknown:
-            raise ValueError(f"models: unknown keys {sorted(unknown)}; expected perception, vlm, language")
-        for trait in ("perception", "vlm"):
-            if agent_factory is None and trait not in self.models and not _serves_over_http(config, trait):
-                raise ValueError(
-                    f"SainObjectNavAgent has no {trait} backend: pass models={{'{trait}': <object>, ...}}, "
-                    f'a config whose models table sets {trait} = "http" (with its models.http section), '
-                    "or agent_factory"
-                )
+        self.models = model_objects(models)
+        check_model_set(
+            "SainObjectNavAgent",
+            variant=variant if ask is not None else "sain-d0",
+            config=config,
+            models=self.models,
+            agent_factory=agent_factory,
+        )
         self.variant = variant
         self.config = config
         self.agent_factory = agent_factory
