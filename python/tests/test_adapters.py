@@ -2,11 +2,14 @@
 same episodes run natively.
 
 The observation dicts are habitat's (uint8 RGB, float32 depth normalised over the sensor
-range, GPS ``[forward, right]``, compass). The equality tests run twice: with habitat's
-float32 GPS and compass against a native run whose world reports the odometry at float32 too
-(``odometry_precision = "float32"``), and with float64 against the default native run.
-Rounding the pose (about 1e-6 m) flips a near-tie in the planner now and then, so a float32
-adapter run is compared with the float32 native run, not the float64 one.
+range, GPS ``[forward, right]``, compass). The IIGN equality runs with habitat's GPS and
+compass, computed as habitat does from float32 world positions at starts away from the origin
+(see ``conftest.HabitatStart``), against a native run whose world reports the same
+(``habitat_start`` with ``odometry_precision = "float32"``), and with float64 against the
+default native run. The ObjectNav one runs with the pose rounded to float32 against
+``odometry_precision = "float32"``, and with float64. The pose at float32 (about 1e-6 m)
+flips a near-tie in the planner now and then, so each adapter run is compared with the native
+run that reads the same odometry.
 """
 
 import numpy as np
@@ -21,7 +24,7 @@ from sain_nav.adapters import (
     to_habitat_observation,
 )
 
-from conftest import run_habitat_benchmark, run_iign_evaluator
+from conftest import HABITAT_STARTS, HabitatStart, iign_eval_cfg, run_habitat_benchmark, run_iign_evaluator
 
 IIGN_WORLD = {"max_questions": 5}
 IIGN_CAMERA = HabitatCamera(min_depth_m=0.0, max_depth_m=10.0)
@@ -45,16 +48,38 @@ def test_habitat_formats_round_trip(episodes):
 POSE_PRECISIONS = [(np.float32, "float32"), (np.float64, "float64")]
 
 
-@pytest.mark.parametrize("pose_dtype,precision", POSE_PRECISIONS)
-def test_iign_adapter_equals_the_native_run(episodes, pose_dtype, precision):
+def _register(internnav):
+    from sain_nav.adapters import internnav as sain_internnav
+
+    sain_internnav.register()
+    assert "sain" in internnav.Agent.agents
+
+
+# The far start with every episode; the others, and habitat's origin, with the two short ones;
+# None: float64 GPS and compass against the default (float64) native run.
+IIGN_RUNS = [(HABITAT_STARTS[0], range(4))] + [(start, range(2)) for start in HABITAT_STARTS[1:]] + [(None, range(4))]
+
+
+@pytest.mark.parametrize("start,indices", IIGN_RUNS, ids=lambda v: repr(v) if isinstance(v, HabitatStart) else None)
+def test_iign_adapter_equals_the_native_run(internnav, episodes, start, indices):
+    """SAIN registered in InternNav's registry, built by ``Agent.init`` and driven by the
+    evaluator's double (truncated instruction, sliced RGB, habitat's GPS and compass from
+    float32 world positions at ``start``) gives the native run's log exactly; the native world
+    reports the odometry as habitat computes it there (``[world] habitat_start``)."""
+    _register(internnav)
     asked = 0
-    for episode in episodes:
-        env = sain_nav.Env(episode, IIGN_WORLD)
-        agent = SainDialogAgent(agent_factory=lambda: env.agent("sain-d"), camera=IIGN_CAMERA)
-        result = run_iign_evaluator(agent, env, IIGN_CAMERA, pose_dtype=pose_dtype)
-        native = sain_nav.run_native(episode, "sain-d", {**IIGN_WORLD, "odometry_precision": precision})
-        assert result["log"] == native["log"], episode.episode_id
+    for index in indices:
+        episode = episodes[index]
+        world = sain_nav.Env(episode, IIGN_WORLD)
+        eval_cfg = iign_eval_cfg({"agent_factory": lambda: world.agent("sain-d")})
+        result = run_iign_evaluator(eval_cfg, world, start=start)
+        agent = result["agent"]
+        native_world = {**IIGN_WORLD, **(start.world_config() if start is not None else {})}
+        native = sain_nav.run_native(episode, "sain-d", native_world)
+        assert result["log"] == native["log"], (start, episode.episode_id)
         assert result["metrics"] == native["metrics"]
+        assert result["instruction_given"] == episode.instruction[:-1]
+        assert agent.instruction == episode.instruction
         assert result["actions"].count(6) == len(native["log"]["dialogue"])
         assert [d["message"] for d in agent.dialogs[::2]] == [t["question"] for t in native["log"]["dialogue"]]
         assert agent.questions_asked <= 5
@@ -62,14 +87,39 @@ def test_iign_adapter_equals_the_native_run(episodes, pose_dtype, precision):
     assert asked > 0, "the episodes exercised the ask/answer flow"
 
 
+def test_the_far_start_changes_runs_that_rounding_alone_keeps(episodes):
+    """Habitat's arithmetic at a start away from the origin is not the float32 rounding of the
+    exact pose: with a start at (3.7, 0.17, -8.3), yaw 2.1, the odometry differs at most steps
+    (so the equality above would fail against a native run without ``habitat_start``)."""
+    start = HABITAT_STARTS[0]
+    world = sain_nav.Env(episodes[1], IIGN_WORLD)
+    rounded = sain_nav.Env(episodes[1], {**IIGN_WORLD, "odometry_precision": "float32"})
+    differing = 0
+    for step in range(40):
+        action = world.expert_action() or "turn_left"
+        observation = world.step(action)
+        gps, compass = start.gps_compass(observation["odom_pose"])
+        habitat = (float(gps[0]), -float(gps[1]), float(compass[0]))
+        differing += tuple(rounded.step(action)["odom_pose"]) != habitat
+        if world.done:
+            break
+    assert differing > 10, differing
+
+
 def test_iign_adapter_reads_internnav_agent_config():
+    class NoDetections:
+        def detect(self, rgb, request):
+            return []
+
+    models = {"perception": NoDetections(), "vlm": object()}
+
     class AgentCfg:
-        model_settings = {"variant": "fbe", "min_depth": 0.5, "max_depth": 5.0, "max_questions": 3}
+        model_settings = {"variant": "fbe", "min_depth": 0.5, "max_depth": 5.0, "max_questions": 3, "models": models}
 
     agent = SainDialogAgent(AgentCfg())
     assert agent.variant == "fbe"
     assert agent.camera.max_depth_m == 5.0 and agent.max_questions == 3
-    assert agent.device == "cpu" and agent.dialogs == [] and agent.messages == []
+    assert agent.device == "cpu" and agent.local_rank == 0 and agent.dialogs == [] and agent.messages == []
 
     class Sensor:
         def __init__(self, **kw):
@@ -79,7 +129,8 @@ def test_iign_adapter_reads_internnav_agent_config():
         model_settings = {
             "sim_sensors_config": Sensor(
                 depth_sensor=Sensor(min_depth=0.0, max_depth=10.0, hfov=79), rgb_sensor=Sensor(position=[0.0, 1.25, 0.0])
-            )
+            ),
+            "models": models,
         }
 
     agent = SainDialogAgent(WithSensors())
@@ -124,13 +175,13 @@ def test_habitat_adapter_instruction_from_objectgoal():
         agent.instruction({"objectgoal": np.array([6])})
 
 
-def test_float32_pose_runs_whole_episodes(episodes):
+def test_float32_pose_runs_whole_episodes(internnav, episodes):
     episode = episodes[0]
+    _register(internnav)
     env = sain_nav.Env(episode, IIGN_WORLD)
-    agent = SainDialogAgent(agent_factory=lambda: env.agent("sain-d"), camera=IIGN_CAMERA)
-    result = run_iign_evaluator(agent, env, IIGN_CAMERA, pose_dtype=np.float32)
+    result = run_iign_evaluator(iign_eval_cfg({"agent_factory": lambda: env.agent("sain-d")}), env, start=HABITAT_STARTS[0])
     assert env.done and result["metrics"]["steps"] > 0
-    assert 0 < agent.questions_asked <= 5
+    assert 0 < result["agent"].questions_asked <= 5
     env = sain_nav.Env(episode, OBJECTNAV_WORLD)
     agent = SainObjectNavAgent(
         agent_factory=lambda: env.agent("sain-d"), ask=env.ask, categories=[episode.target_category], camera=OBJECTNAV_CAMERA
