@@ -223,3 +223,220 @@ fn a_bag_exported_from_an_episode_runs_with_answers_typed_video_and_timeline() {
     assert!(gif.starts_with(b"GIF89a"));
     assert!(timeline.join("timeline.jsonl").is_file());
 }
+
+/// The configuration that `sain config` prints for a file setting every optional section, so
+/// that the keys left unset by default are printed too.
+const EVERY_SECTION_CONFIG: &str = r#"
+[world]
+max_questions = 5
+
+[agent.dialogue.budget]
+route = 3
+disambiguation = 3
+total = 5
+
+[models]
+perception = "http"
+vlm = "http"
+language = "http"
+
+[models.http.openai.transport]
+api_key_env = "SAIN_API_KEY"
+
+[models.http.detectors]
+grounding_dino_url = "http://localhost:12181/gdino"
+mobile_sam_url = "http://localhost:12183/mobile_sam"
+blip2itm_url = "http://localhost:12182/blip2itm"
+
+[models.http.detectors.transport]
+api_key_env = "SAIN_API_KEY"
+
+[oracle]
+kind = "http"
+
+[oracle.http.transport]
+api_key_env = "SAIN_API_KEY"
+"#;
+
+/// Every dotted key of a printed configuration (tables and arrays of tables included), with
+/// its value; the entries of an array of tables share the array's key.
+fn dotted_keys(prefix: &str, table: &toml::Table, keys: &mut Vec<(String, toml::Value)>) {
+    for (name, value) in table {
+        let key = if prefix.is_empty() {
+            name.clone()
+        } else {
+            format!("{prefix}.{name}")
+        };
+        keys.push((key.clone(), value.clone()));
+        match value {
+            toml::Value::Table(inner) => dotted_keys(&key, inner, keys),
+            toml::Value::Array(items) => {
+                for item in items {
+                    if let toml::Value::Table(inner) = item {
+                        dotted_keys(&key, inner, keys);
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+/// The cells of a Markdown table row (`\|` is a literal bar).
+fn table_cells(row: &str) -> Vec<String> {
+    let mut cells = vec![String::new()];
+    let mut chars = row.trim().trim_start_matches('|').chars().peekable();
+    while let Some(c) = chars.next() {
+        match c {
+            '\\' if chars.peek() == Some(&'|') => {
+                cells.last_mut().unwrap().push('|');
+                chars.next();
+            }
+            '|' => cells.push(String::new()),
+            _ => cells.last_mut().unwrap().push(c),
+        }
+    }
+    cells.pop();
+    cells.iter().map(|c| c.trim().to_string()).collect()
+}
+
+/// Whether two TOML values are equal, floats within a relative 1e-6 (an `f32` setting is
+/// printed with the digits of its `f64` widening).
+fn same_value(a: &toml::Value, b: &toml::Value) -> bool {
+    use toml::Value::{Array, Float, Integer, Table};
+    match (a, b) {
+        (Float(x), Float(y)) => (x - y).abs() <= 1e-6 * x.abs().max(y.abs()).max(1.0),
+        (Integer(x), Integer(y)) => x == y,
+        (Array(x), Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(x, y)| same_value(x, y))
+        }
+        (Table(x), Table(y)) => {
+            x.len() == y.len()
+                && x.iter()
+                    .all(|(k, v)| y.get(k).is_some_and(|w| same_value(v, w)))
+        }
+        _ => a == b,
+    }
+}
+
+/// docs/config-keys.md lists every key `sain config` prints and no other, each under its
+/// section; a default written as one code span is the printed default.
+#[test]
+fn the_key_reference_lists_every_key_of_sain_config_with_its_default() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("every.toml");
+    std::fs::write(&file, EVERY_SECTION_CONFIG).unwrap();
+    let printed = |args: &[&str]| {
+        let out = sain(args);
+        assert!(out.status.success(), "{}", text(&out));
+        let table: toml::Table = toml::from_str(&String::from_utf8_lossy(&out.stdout)).unwrap();
+        let mut keys = Vec::new();
+        dotted_keys("", &table, &mut keys);
+        keys
+    };
+    let defaults: std::collections::BTreeMap<String, toml::Value> =
+        printed(&["config"]).into_iter().collect();
+    let every = printed(&["--config", file.to_str().unwrap(), "config"]);
+    let mut set_by_file = Vec::new();
+    dotted_keys(
+        "",
+        &toml::from_str(EVERY_SECTION_CONFIG).unwrap(),
+        &mut set_by_file,
+    );
+    let set_by_file: std::collections::BTreeSet<String> =
+        set_by_file.into_iter().map(|(k, _)| k).collect();
+    let all: std::collections::BTreeMap<String, toml::Value> =
+        every.iter().cloned().chain(defaults.clone()).collect();
+
+    // Sections are the `[a.b]` / `[[a.b]]` code spans of a heading; rows are `| `key` | ...`.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/config-keys.md");
+    let doc = std::fs::read_to_string(&path).unwrap();
+    let mut sections: Vec<String> = Vec::new();
+    let mut headings = std::collections::BTreeSet::new();
+    let mut rows = Vec::new();
+    let mut in_code = false;
+    for line in doc.lines() {
+        if line.starts_with("```") {
+            in_code = !in_code;
+            continue;
+        }
+        if in_code {
+            continue;
+        }
+        if line.starts_with('#') {
+            sections = line
+                .split('`')
+                .skip(1)
+                .step_by(2)
+                .filter_map(|span| {
+                    let name = span.trim_start_matches('[').trim_end_matches(']');
+                    (span.starts_with('[') && span.ends_with(']')).then(|| name.to_string())
+                })
+                .collect();
+            headings.extend(sections.iter().cloned());
+        } else if line.starts_with("| `") {
+            let cells = table_cells(line);
+            assert!(
+                cells.len() == 4,
+                "{}: not key | type | default | meaning: {line}",
+                path.display()
+            );
+            let key = cells[0].trim_matches('`');
+            for section in &sections {
+                rows.push((format!("{section}.{key}"), cells[2].clone()));
+            }
+        }
+    }
+    let documented: std::collections::BTreeSet<&String> = rows.iter().map(|(k, _)| k).collect();
+
+    let mut problems = Vec::new();
+    for (key, _) in &every {
+        let covered = headings.contains(key)
+            || documented.contains(key)
+            || documented.iter().any(|d| key.starts_with(&format!("{d}.")));
+        if !covered {
+            problems.push(format!(
+                "`{key}` is printed by `sain config` but not documented"
+            ));
+        }
+    }
+    for key in headings.iter().chain(documented.iter().copied()) {
+        if !all.contains_key(key) {
+            problems.push(format!(
+                "`{key}` is documented but `sain config` has no such key"
+            ));
+        }
+    }
+    for (key, cell) in &rows {
+        if !all.contains_key(key) {
+            continue;
+        }
+        let Some(literal) = cell.strip_prefix('`').and_then(|c| c.strip_suffix('`')) else {
+            continue;
+        };
+        if literal.contains('`') {
+            continue;
+        }
+        let Some(printed) = defaults
+            .get(key)
+            .or_else(|| all.get(key).filter(|_| !set_by_file.contains(key)))
+        else {
+            problems.push(format!(
+                "`{key}`: a default of `{literal}` for a key without one"
+            ));
+            continue;
+        };
+        match toml::from_str::<toml::Table>(&format!("v = {literal}")) {
+            Ok(parsed) if same_value(&parsed["v"], printed) => {}
+            _ => problems.push(format!(
+                "`{key}`: documented default `{literal}`, `sain config` prints `{printed}`"
+            )),
+        }
+    }
+    assert!(
+        problems.is_empty(),
+        "{}:\n{}",
+        path.display(),
+        problems.join("\n")
+    );
+}

@@ -59,7 +59,7 @@ pub struct ObstacleMapConfig {
     /// A frontier segment is dropped when every unexplored pocket it borders (a 4-connected
     /// region of unexplored, not inflated cells) is smaller than this, square metres; `0`
     /// (the default) keeps every segment. VLFM drops pockets under 1.5 m^2; on 40 episodes
-    /// of the main set that cost SAIN-D 22.5 points of SR (README, Benchmarks).
+    /// of the main set that cost SAIN-D 22.5 points of SR (docs/benchmarks.md).
     pub frontier_min_unexplored_area_m2: f64,
     /// Side of the blocks in which per-frame coverage is counted, cells.
     pub coverage_block_cells: u32,

@@ -16,7 +16,7 @@
 //! lines. Within a column, runs of rows that see one face are shaded as ranges where the face
 //! allows (bands of a plain side face, the floor's per-row colours). Speed (`cargo bench
 //! --bench world_render`, one thread, 640x480 RGB + depth + ids, a furnished six-room house):
-//! medians of 2.3 to 3.2 ms per frame on the shared 2-core machine (README, Benchmarks).
+//! medians of 2.3 to 3.2 ms per frame on the shared 2-core machine (docs/benchmarks.md).
 //!
 //! Correctness is checked against a slow per-pixel 3D ray caster (`reference.rs`, tests
 //! only): depth within 1e-3 m and equal instance ids on at least 99.5 % of the pixels.
