@@ -229,6 +229,11 @@ fn a_bag_exported_from_an_episode_runs_with_answers_typed_video_and_timeline() {
 const EVERY_SECTION_CONFIG: &str = r#"
 [world]
 max_questions = 5
+odometry_precision = "float32"
+
+[world.habitat_start]
+position_m = [3.7, 0.17, -8.3]
+yaw_rad = 2.1
 
 [agent.dialogue.budget]
 route = 3
@@ -253,6 +258,7 @@ api_key_env = "SAIN_API_KEY"
 
 [oracle]
 kind = "http"
+http_mode = "npc"
 
 [oracle.http.transport]
 api_key_env = "SAIN_API_KEY"

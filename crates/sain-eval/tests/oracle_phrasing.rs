@@ -37,8 +37,12 @@ fn successes(phrasing: Phrasing) -> (usize, Vec<String>) {
 
 #[test]
 fn success_rate_hardly_depends_on_the_oracles_phrasing_table() {
-    let (default, default_answers) = successes(Phrasing::Default);
-    let (alternate, alternate_answers) = successes(Phrasing::TestAlternate);
+    // The two tables' runs are independent: one thread each.
+    let ((default, default_answers), (alternate, alternate_answers)) = std::thread::scope(|s| {
+        let alternate = s.spawn(|| successes(Phrasing::TestAlternate));
+        let default = successes(Phrasing::Default);
+        (default, alternate.join().unwrap())
+    });
     println!(
         "SAIN-D successes of {EPISODES}: default phrasing {default}, test-alternate {alternate}"
     );

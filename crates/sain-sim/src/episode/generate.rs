@@ -332,12 +332,16 @@ mod tests {
 
     #[test]
     fn impossible_band_reports_too_few() {
-        let config = EpisodeGeneratorConfig {
+        // Small houses: every house the generator tries (20 for one episode) is generated and
+        // searched before it gives up.
+        let mut config = EpisodeGeneratorConfig {
             min_start_distance_m: 500.0,
             max_start_distance_m: 600.0,
             ..small_config()
         };
-        let err = generate_episodes(2, 0, &config).unwrap_err();
+        config.generator.min_rooms = 3;
+        config.generator.max_rooms = 3;
+        let err = generate_episodes(1, 0, &config).unwrap_err();
         assert!(
             matches!(err, EpisodeGenerationError::TooFew { made: 0, .. }),
             "{err}"
