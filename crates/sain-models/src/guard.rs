@@ -164,7 +164,12 @@ impl<B> Guarded<B> {
             let result = if retry == 0 {
                 call(&self.inner)
             } else {
-                crate::http::transport::bypassing_cache(|| call(&self.inner))
+                // A retry asks the server again rather than its cached reply.
+                #[cfg(feature = "http")]
+                let result = crate::http::transport::bypassing_cache(|| call(&self.inner));
+                #[cfg(not(feature = "http"))]
+                let result = call(&self.inner);
+                result
             };
             let result = result.and_then(|value| match check(&value) {
                 Ok(()) => Ok(value),

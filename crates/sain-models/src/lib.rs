@@ -13,6 +13,7 @@ pub mod cost;
 pub mod error;
 pub mod gate;
 pub mod guard;
+#[cfg(feature = "http")]
 pub mod http;
 pub mod ops;
 pub mod types;
