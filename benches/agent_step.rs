@@ -15,7 +15,7 @@
 
 use std::time::Instant;
 
-use sain_core::agent::{preset_config, Phase, Policy, SainAgent};
+use sain_core::agent::{variant_config, Phase, Policy, SainAgent};
 use sain_eval::agent_run::{builtin_models, BuiltinModels};
 use sain_perception_sim::{FrameTruth, SimPerceptionConfig};
 use sain_sim::episode::generate::{generate_episodes, EpisodeGeneratorConfig};
@@ -78,7 +78,7 @@ fn run_timed(
     variant: &str,
     world_config: &WorldConfig,
 ) -> anyhow::Result<Vec<StepTiming>> {
-    let config = preset_config(variant)?;
+    let config = variant_config(variant)?;
     let refresh_every = config.maps.refresh_every_steps;
     let refreshes = config.policy == Policy::Sain;
     let mut world = EpisodeWorld::new(episode, world_config)?;

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use std::sync::Arc;
 
 use anyhow::{Context, Result};
-use sain_core::agent::{preset_config, SainAgent};
+use sain_core::agent::{variant_config, SainAgent};
 use sain_eval::agent_run::builtin_models;
 use sain_eval::eval_set::EvalSet;
 use sain_models::{
@@ -79,7 +79,7 @@ fn main() -> Result<()> {
         builtin.models.vlm.clone(),
         language.clone(),
     );
-    let mut agent = SainAgent::new(preset_config("sain-d")?, models)?;
+    let mut agent = SainAgent::new(variant_config("sain-d")?, models)?;
     agent.reset(&episode.instruction)?;
     let mut observation = world.reset();
     let mut published = None;

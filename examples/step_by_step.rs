@@ -4,7 +4,7 @@
 //! Run with `cargo run --example step_by_step` (the first episode of the built-in `ci` set).
 
 use anyhow::{Context, Result};
-use sain_core::agent::{preset_config, SainAgent};
+use sain_core::agent::{variant_config, SainAgent};
 use sain_eval::agent_run::{builtin_models, BuiltinModels};
 use sain_eval::eval_set::EvalSet;
 use sain_perception_sim::{FrameTruth, SimPerceptionConfig};
@@ -26,7 +26,7 @@ fn main() -> Result<()> {
         episode,
         &SimPerceptionConfig::default(),
     )?;
-    let mut agent = SainAgent::new(preset_config("sain-d")?, models)?;
+    let mut agent = SainAgent::new(variant_config("sain-d")?, models)?;
     agent.reset(&episode.instruction)?;
 
     let mut observation = world.reset();

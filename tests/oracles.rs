@@ -7,7 +7,7 @@ mod common;
 use std::io::Write as _;
 use std::process::{Command, Stdio};
 
-use sain_core::agent::preset_config;
+use sain_core::agent::variant_config;
 use sain_eval::agent_run::{run_agent_with, RunOptions};
 use sain_eval::model_set::ModelSource;
 use sain_eval::oracle::{OracleKind, OracleSettings, OracleSource, PUBLIC_QUESTION_CAP};
@@ -43,7 +43,7 @@ fn run_with(oracle: OracleSource, index: usize) -> sain_eval::agent_run::AgentRu
     };
     run_agent_with(
         &episode,
-        preset_config("sain-d").unwrap(),
+        variant_config("sain-d").unwrap(),
         &world(),
         &ModelSource::builtin(),
         &options,

@@ -9,7 +9,7 @@ use std::sync::mpsc::{self, Receiver, TryRecvError};
 
 use anyhow::{Context, Result};
 use clap::Args;
-use sain_core::agent::{apply_preset, find_preset, Preset, SainAgent};
+use sain_core::agent::{apply_variant, find_variant, SainAgent, Variant};
 use sain_eval::agent_run::StepView;
 use sain_eval::model_set::{EpisodeModels, ModelSource};
 use sain_eval::pictures::EpisodeVideo;
@@ -42,9 +42,9 @@ pub struct AgentRunArgs {
 pub fn build_agent(
     args: &AgentRunArgs,
     config: &SainConfig,
-) -> Result<(SainAgent, EpisodeModels, &'static Preset)> {
-    let agent_config = apply_preset(&args.variant, &config.agent)?;
-    let preset = find_preset(&args.variant).context("variant vanished from the presets")?;
+) -> Result<(SainAgent, EpisodeModels, &'static Variant)> {
+    let agent_config = apply_variant(&args.variant, &config.agent)?;
+    let preset = find_variant(&args.variant).context("variant vanished from the presets")?;
     let source = ModelSource::new(&config.models).context("cannot build the model backends")?;
     source.reach()?;
     let models = source

@@ -21,7 +21,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use sain_core::agent::{apply_preset, find_preset, PRESETS};
+use sain_core::agent::{apply_variant, find_variant, VARIANTS};
 use sain_eval::agent_run::{run_agent_watched, AgentRun, RunOptions};
 use sain_eval::model_set::ModelSource;
 use sain_eval::oracle::{OracleKind, OracleSource, TerminalOracle};
@@ -108,14 +108,14 @@ fn oracle_source(args: &RunArgs, config: &SainConfig) -> Result<OracleSource> {
 
 /// The short help of `--variant`: the preset names.
 fn variant_names_help() -> String {
-    let names: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
+    let names: Vec<&str> = VARIANTS.iter().map(|p| p.name).collect();
     format!("Agent variant: {}", names.join(", "))
 }
 
 /// The long help of `--variant`: every preset with its row label in the paper's tables.
 fn variant_help() -> String {
     let mut s = String::from("Agent variant. Known variants (row label in the paper's tables):");
-    for p in &PRESETS {
+    for p in &VARIANTS {
         s.push_str(&format!("\n  {:<24} {}", p.name, p.label));
     }
     s
@@ -177,13 +177,13 @@ struct EpisodeJson<'a> {
 pub fn run(args: &RunArgs, config: &SainConfig) -> Result<()> {
     // Check the variant and reach the model servers before any work, so that a typo or a
     // server that is down fails at once.
-    let agent_config = apply_preset(&args.variant, &config.agent)?;
+    let agent_config = apply_variant(&args.variant, &config.agent)?;
     let source = ModelSource::new(&config.models).context("cannot build the model backends")?;
     let oracle = oracle_source(args, config)?;
     let (source, oracle, tape) = args.tape.apply(source, oracle)?;
     source.reach()?;
     oracle.reach()?;
-    let preset = find_preset(&args.variant).context("variant vanished from the presets")?;
+    let preset = find_variant(&args.variant).context("variant vanished from the presets")?;
     let episode = choose_episode(args, config)?;
     fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create the output folder {}", args.out.display()))?;
@@ -425,7 +425,7 @@ fn print_metrics(scored: &ScoredEpisode, run: &AgentRun, wall_time_s: f64) -> Re
 fn write_record(
     path: &Path,
     episode: &Episode,
-    preset: &sain_core::agent::Preset,
+    variant: &sain_core::agent::Variant,
     scored: &ScoredEpisode,
     run: &AgentRun,
     wall_time_s: f64,
@@ -435,8 +435,8 @@ fn write_record(
         instruction: &episode.instruction,
         house_seed: episode.house_seed,
         target_category: episode.target_category.name(),
-        variant: preset.name,
-        variant_label: preset.label,
+        variant: variant.name,
+        variant_label: variant.label,
         metrics: scored,
         model_calls: run.model_calls,
         model_cost: &run.model_cost,
@@ -544,7 +544,7 @@ mod tests {
     #[test]
     fn the_variant_help_lists_every_preset() {
         let (short, long) = (variant_names_help(), variant_help());
-        for p in &PRESETS {
+        for p in &VARIANTS {
             assert!(short.contains(p.name), "{}", p.name);
             assert!(
                 long.contains(p.name) && long.contains(p.label),

@@ -7,7 +7,7 @@
 use std::sync::{Arc, Mutex};
 
 use sain_core::agent::{
-    apply_preset, preset_config, AgentConfig, AgentError, QuestionMarker, SainAgent, StepTrace,
+    apply_variant, variant_config, AgentConfig, AgentError, QuestionMarker, SainAgent, StepTrace,
 };
 use sain_models::{CostMeter, CostSnapshot, ModelSet};
 use sain_perception_sim::{SimPerception, SimPerceptionConfig};
@@ -22,7 +22,7 @@ use sain_types::CameraConfig;
 pub enum AgentRunError {
     /// Unknown variant name.
     #[error(transparent)]
-    UnknownVariant(#[from] sain_core::agent::UnknownPreset),
+    UnknownVariant(#[from] sain_core::agent::UnknownVariant),
     /// The world refused the episode or an action.
     #[error("world: {0}")]
     World(#[from] WorldError),
@@ -125,7 +125,7 @@ pub fn run_variant_watched(
     let source = ModelSource::builtin_with(&options.perception);
     run_agent_watched(
         episode,
-        preset_config(variant)?,
+        variant_config(variant)?,
         world,
         &source,
         options,
@@ -341,7 +341,7 @@ impl crate::batch::EpisodeRunner for AgentRunner {
                 limit: self.source.config().failure.max_failure_share,
             });
         }
-        let config = apply_preset(variant, &self.agent)
+        let config = apply_variant(variant, &self.agent)
             .map_err(|e| run_error(variant, episode, e.into()))?;
         let run = run_agent_with(episode, config, &self.world, &self.source, &self.options)
             .map_err(|e| run_error(variant, episode, e))?;
@@ -370,7 +370,7 @@ mod tests {
     #[test]
     fn the_agent_and_the_map_pipeline_build_the_same_obstacle_map() {
         let episode = &EvalSet::Ci.generate().unwrap()[1];
-        let config = preset_config("sain-d").unwrap();
+        let config = variant_config("sain-d").unwrap();
         let maps = &config.maps;
         let mut pipeline = MapSet::new(maps.obstacle, maps.object, maps.graph, maps.room).unwrap();
         let world = WorldConfig {

@@ -52,7 +52,7 @@ pub enum TablePreset {
 /// A preset name that is not one of the four.
 #[derive(Debug, Clone, PartialEq, Eq, Error)]
 #[error("unknown preset {name:?}; expected one of: main, budget, ablation, failures")]
-pub struct UnknownPreset {
+pub struct UnknownVariant {
     /// The name given.
     pub name: String,
 }
@@ -122,13 +122,13 @@ impl fmt::Display for TablePreset {
 }
 
 impl FromStr for TablePreset {
-    type Err = UnknownPreset;
+    type Err = UnknownVariant;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         TablePreset::ALL
             .into_iter()
             .find(|p| p.name() == s)
-            .ok_or_else(|| UnknownPreset { name: s.into() })
+            .ok_or_else(|| UnknownVariant { name: s.into() })
     }
 }
 
@@ -139,7 +139,7 @@ pub fn variant_label(variant: &str, preset: Option<TablePreset>) -> String {
     let label = match variant {
         "sain-d0" if preset.is_some_and(TablePreset::shows_budget) => "No Dialogue",
         "expert" => "Expert (shortest path, upper bound)",
-        other => sain_core::agent::find_preset(other).map_or(other, |p| p.label),
+        other => sain_core::agent::find_variant(other).map_or(other, |p| p.label),
     };
     label.to_string()
 }
@@ -180,9 +180,9 @@ mod tests {
     #[test]
     fn every_agent_variant_is_an_agent_preset_and_every_preset_is_a_variant() {
         for v in AGENT_VARIANTS {
-            assert!(sain_core::agent::preset_config(v).is_ok(), "{v}");
+            assert!(sain_core::agent::variant_config(v).is_ok(), "{v}");
         }
-        for p in sain_core::agent::PRESETS {
+        for p in sain_core::agent::VARIANTS {
             assert!(AGENT_VARIANTS.contains(&p.name), "{}", p.name);
         }
         assert_eq!(

@@ -5,7 +5,7 @@
 
 use glam::DVec2;
 use sain_core::agent::trace::AnswerEffect;
-use sain_core::agent::{preset_config, QuestionBudget};
+use sain_core::agent::{variant_config, QuestionBudget};
 use sain_eval::agent_run::{run_agent, run_variant, AgentRun, RunOptions};
 use sain_eval::outcome::score_log;
 use sain_eval::SuccessConfig;
@@ -65,7 +65,7 @@ fn sain_d_finds_the_target_in_simple_houses() {
 #[test]
 fn route_answers_select_paths_towards_the_target() {
     let (world, gen) = simple_world();
-    let mut config = preset_config("info-route").unwrap();
+    let mut config = variant_config("info-route").unwrap();
     config.dialogue.budget = QuestionBudget::new(Some(1), None, Some(0));
     let (mut towards, mut total) = (0, 0);
     for e in generate_episodes(8, 21, &gen).unwrap() {
@@ -99,7 +99,7 @@ fn route_answers_select_paths_towards_the_target() {
 
 /// The first run among seeded episodes in which the oracle said "no" to a candidate.
 fn run_with_a_rejection(world: &WorldConfig, gen: &EpisodeGeneratorConfig) -> Option<AgentRun> {
-    let config = preset_config("info-disamb").unwrap();
+    let config = variant_config("info-disamb").unwrap();
     for e in generate_episodes(12, 5, gen).unwrap() {
         let run = run_agent(&e, config.clone(), world, &traced()).unwrap();
         let rejected = run.traces.iter().any(|t| {
@@ -172,7 +172,7 @@ fn budgets_are_never_exceeded() {
     }
     // The public evaluator's cap: the agent itself stops at 5 (the world is not asked to).
     world.max_questions = None;
-    let mut config = preset_config("sain-d").unwrap();
+    let mut config = variant_config("sain-d").unwrap();
     config.dialogue.budget = QuestionBudget::new(None, None, None).with_public_cap();
     config.dialogue.min_known_attributes = usize::MAX; // the facts are never "sufficient"
     for e in &episodes {
@@ -186,7 +186,7 @@ fn budgets_are_never_exceeded() {
 fn the_worlds_question_cap_becomes_the_agents() {
     let (mut world, gen) = simple_world();
     world.max_questions = Some(2);
-    let mut config = preset_config("sain-d").unwrap();
+    let mut config = variant_config("sain-d").unwrap();
     config.dialogue.budget = QuestionBudget::new(None, None, None);
     config.dialogue.min_known_attributes = usize::MAX; // would ask on and on
     for e in generate_episodes(2, 41, &gen).unwrap() {

@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)] // An integration test may unwrap.
 
 use sain_core::agent::{
-    preset_config, AgentError, SainAgent, MAX_ANSWER_CHARS, MAX_INSTRUCTION_CHARS,
+    variant_config, AgentError, SainAgent, MAX_ANSWER_CHARS, MAX_INSTRUCTION_CHARS,
 };
 use sain_eval::agent_run::builtin_models;
 use sain_perception_sim::SimPerceptionConfig;
@@ -30,7 +30,7 @@ fn overlong_instructions_and_answers_are_errors_naming_the_bound() {
     )
     .unwrap()
     .models;
-    let mut agent = SainAgent::new(preset_config("sain-d").unwrap(), models).unwrap();
+    let mut agent = SainAgent::new(variant_config("sain-d").unwrap(), models).unwrap();
 
     let long_instruction = format!("Search for the {}.", "very ".repeat(MAX_INSTRUCTION_CHARS));
     let error = agent.reset(&long_instruction).unwrap_err();

@@ -5,7 +5,7 @@ use std::sync::{Arc, Mutex};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
-use sain_core::agent::{preset_config, AgentConfig, SainAgent, PRESETS};
+use sain_core::agent::{variant_config, AgentConfig, SainAgent, VARIANTS};
 use sain_models::CostMeter;
 use sain_perception_sim::SimPerception;
 use sain_types::{Action, CameraConfig, Observation};
@@ -36,7 +36,7 @@ pub struct PyAgent {
 
 /// Everything needed to build an agent.
 pub struct AgentSpec<'py> {
-    /// Preset name.
+    /// Variant name.
     pub variant: String,
     /// Overrides (agent keys plus an optional `models` table).
     pub config: Option<Bound<'py, PyAny>>,
@@ -54,7 +54,7 @@ impl PyAgent {
     /// Builds an agent from `spec`.
     pub fn build(spec: AgentSpec<'_>) -> PyResult<Self> {
         let defaults =
-            preset_config(&spec.variant).map_err(|e| PyValueError::new_err(e.to_string()))?;
+            variant_config(&spec.variant).map_err(|e| PyValueError::new_err(e.to_string()))?;
         let mut overrides = settings_json("config", spec.config.as_ref())?;
         let models_section = take_table(&mut overrides, "models");
         let mut config: AgentConfig = layered("config", &defaults, overrides)?;
@@ -353,5 +353,5 @@ impl PyAgent {
 /// The preset names, in the order of the paper's tables.
 #[pyfunction]
 pub fn variants() -> Vec<&'static str> {
-    PRESETS.iter().map(|p| p.name).collect()
+    VARIANTS.iter().map(|p| p.name).collect()
 }

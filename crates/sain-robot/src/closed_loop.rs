@@ -7,7 +7,7 @@
 
 use std::sync::Arc;
 
-use sain_core::agent::{apply_preset, AgentError, SainAgent};
+use sain_core::agent::{apply_variant, AgentError, SainAgent};
 use sain_eval::agent_run::StepView;
 use sain_eval::model_set::{ModelSetError, ModelSource};
 use sain_eval::outcome::{score_log, ScoredEpisode};
@@ -39,7 +39,7 @@ pub enum ClosedLoopError {
     Agent(#[from] AgentError),
     /// No such variant.
     #[error(transparent)]
-    Variant(#[from] sain_core::agent::UnknownPreset),
+    Variant(#[from] sain_core::agent::UnknownVariant),
     /// The node stopped.
     #[error(transparent)]
     Session(#[from] SessionError),
@@ -236,7 +236,7 @@ pub fn run_closed_loop(
     let mut world = EpisodeWorld::new(episode, world_config)?;
     let source = ModelSource::builtin();
     let models = source.for_episode(&world, world_config.camera, episode)?;
-    let mut agent_config = apply_preset(variant, &sain_core::agent::AgentConfig::default())?;
+    let mut agent_config = apply_variant(variant, &sain_core::agent::AgentConfig::default())?;
     if let Some(cap) = world_config.max_questions {
         agent_config.dialogue.budget.total = Some(
             agent_config

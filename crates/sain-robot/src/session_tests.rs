@@ -3,7 +3,7 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
-use sain_core::agent::{preset_config, SainAgent};
+use sain_core::agent::{variant_config, SainAgent};
 use sain_eval::model_set::{ModelSource, ModelsConfig};
 use sain_types::Pose2;
 
@@ -24,7 +24,7 @@ fn config(max_steps: u32) -> RobotConfig {
 
 fn agent(variant: &str) -> SainAgent {
     let models = ModelSource::builtin().with_perception(None).unwrap().models;
-    SainAgent::new(preset_config(variant).unwrap(), models).unwrap()
+    SainAgent::new(variant_config(variant).unwrap(), models).unwrap()
 }
 
 fn robot(faults: Faults) -> SimulatedRobot<EmptyRoom> {
@@ -225,7 +225,7 @@ fn failing_model_servers_end_the_run_by_the_failure_policy_with_the_robot_stoppe
     .unwrap();
     let source = ModelSource::new(&models).unwrap();
     let built = source.with_perception(None).unwrap();
-    let agent = SainAgent::new(preset_config("sain-d").unwrap(), built.models.clone()).unwrap();
+    let agent = SainAgent::new(variant_config("sain-d").unwrap(), built.models.clone()).unwrap();
     let c = config(200);
     let mut r = robot(Faults::default());
     let mut answers = TopicAnswers;

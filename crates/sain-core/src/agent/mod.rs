@@ -34,19 +34,21 @@ mod execution;
 pub mod exploration;
 mod frame_update;
 pub mod motion;
-pub mod presets;
 mod question_policy;
 mod route_fallback;
 pub mod sain_agent;
 #[cfg(test)]
 mod test_support;
 pub mod trace;
+pub mod variants;
 
 pub use budget::{QuestionBudget, QuestionLedger};
 pub use config::{AgentConfig, ConfigError, Policy, VerifierKind};
 pub use dialogue::QuestionMarker;
-pub use presets::{apply_preset, find_preset, preset_config, Preset, UnknownPreset, PRESETS};
 pub use sain_agent::{
     AgentError, AgentMaps, AgentStep, SainAgent, MAX_ANSWER_CHARS, MAX_INSTRUCTION_CHARS,
 };
 pub use trace::{Phase, StepTrace};
+pub use variants::{
+    apply_variant, find_variant, variant_config, UnknownVariant, Variant, VARIANTS,
+};

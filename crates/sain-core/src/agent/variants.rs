@@ -6,7 +6,7 @@ use crate::route::HeadingFallback;
 
 /// A named variant, what it is, and the settings that define it.
 #[derive(Debug, Clone, Copy)]
-pub struct Preset {
+pub struct Variant {
     /// The name used on the command line and in records (`sain-d`).
     pub name: &'static str,
     /// The row label the paper uses (`SAIN-D`).
@@ -18,72 +18,72 @@ pub struct Preset {
     pub overrides: fn(&AgentConfig) -> AgentConfig,
 }
 
-impl PartialEq for Preset {
+impl PartialEq for Variant {
     fn eq(&self, other: &Self) -> bool {
         self.name == other.name
     }
 }
 
-impl Eq for Preset {}
+impl Eq for Variant {}
 
 /// Every preset, in the order of the paper's tables: the one list of variants and of what
 /// each changes.
-pub const PRESETS: [Preset; 15] = [
-    Preset {
+pub const VARIANTS: [Variant; 15] = [
+    Variant {
         name: "fbe",
         label: "FBE",
         summary: "nearest frontier, stop at the first detection of the category",
         overrides: |base| baseline(base, Policy::Fbe),
     },
-    Preset {
+    Variant {
         name: "vlfm",
         label: "VLFM",
         summary: "value-map frontier ranking, stop at the first detection",
         overrides: |base| baseline(base, Policy::Vlfm),
     },
-    Preset {
+    Variant {
         name: "sain-d0",
         label: "SAIN-D0",
         summary: "SAIN without dialogue, budget (0,0,0)",
         overrides: |base| with_budget(base, QuestionBudget::none()),
     },
-    Preset {
+    Variant {
         name: "sain-d1",
         label: "SAIN-D1",
         summary: "SAIN with one information question, budget (1,0,0)",
         overrides: |base| with_budget(base, QuestionBudget::new(Some(1), Some(0), Some(0))),
     },
-    Preset {
+    Variant {
         name: "sain-d",
         label: "SAIN-D",
         summary: "SAIN with budget (1,inf,inf)",
         overrides: sain_d,
     },
-    Preset {
+    Variant {
         name: "info-only",
         label: "Info Only",
         summary: "budget (1,0,0)",
         overrides: |base| with_budget(base, QuestionBudget::new(Some(1), Some(0), Some(0))),
     },
-    Preset {
+    Variant {
         name: "info-route",
         label: "Info+Route",
         summary: "budget (1,3,0)",
         overrides: |base| with_budget(base, QuestionBudget::new(Some(1), Some(3), Some(0))),
     },
-    Preset {
+    Variant {
         name: "info-disamb",
         label: "Info+Disamb",
         summary: "budget (1,0,3)",
         overrides: |base| with_budget(base, QuestionBudget::new(Some(1), Some(0), Some(3))),
     },
-    Preset {
+    Variant {
         name: "balanced",
         label: "Balanced",
         summary: "budget (1,1,1)",
         overrides: |base| with_budget(base, QuestionBudget::new(Some(1), Some(1), Some(1))),
     },
-    Preset {
+    Variant {
         name: "no-similarity-verifier",
         label: "w/o Similarity Verifier",
         summary: "SAIN-D with a direct yes/uncertain/no VLM prompt instead of the similarity verifier",
@@ -93,7 +93,7 @@ pub const PRESETS: [Preset; 15] = [
             c
         },
     },
-    Preset {
+    Variant {
         name: "no-room",
         label: "w/o Room Bonus",
         summary: "SAIN-D without the room prior M_room",
@@ -103,7 +103,7 @@ pub const PRESETS: [Preset; 15] = [
             c
         },
     },
-    Preset {
+    Variant {
         name: "no-route",
         label: "w/o Route Bonus",
         summary: "SAIN-D without the route mask M_route",
@@ -113,7 +113,7 @@ pub const PRESETS: [Preset; 15] = [
             c
         },
     },
-    Preset {
+    Variant {
         name: "no-history",
         label: "w/o History Bonus",
         summary: "SAIN-D without the history mask M_hist",
@@ -123,7 +123,7 @@ pub const PRESETS: [Preset; 15] = [
             c
         },
     },
-    Preset {
+    Variant {
         name: "no-vqa-filter",
         label: "w/o VQA Filter",
         summary: "SAIN-D without the entropy-aware VQA gate",
@@ -133,7 +133,7 @@ pub const PRESETS: [Preset; 15] = [
             c
         },
     },
-    Preset {
+    Variant {
         name: "sain-d-paper",
         label: "SAIN-D (paper grounding)",
         summary: "SAIN-D with the paper's route grounding: the matcher's choice alone, no heading fallback",
@@ -174,7 +174,7 @@ pub const BASELINE_MIN_DETECTION_SCORE: f32 = 0.5;
 /// An unknown preset name.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("unknown variant `{name}`; known variants: {known}")]
-pub struct UnknownPreset {
+pub struct UnknownVariant {
     /// The name asked for.
     pub name: String,
     /// The known names, comma separated.
@@ -182,24 +182,24 @@ pub struct UnknownPreset {
 }
 
 /// The preset called `name`, if any.
-pub fn find_preset(name: &str) -> Option<&'static Preset> {
-    PRESETS.iter().find(|p| p.name == name)
+pub fn find_variant(name: &str) -> Option<&'static Variant> {
+    VARIANTS.iter().find(|p| p.name == name)
 }
 
 /// The configuration of the preset called `name`, over the paper's defaults.
-pub fn preset_config(name: &str) -> Result<AgentConfig, UnknownPreset> {
-    apply_preset(name, &AgentConfig::default())
+pub fn variant_config(name: &str) -> Result<AgentConfig, UnknownVariant> {
+    apply_variant(name, &AgentConfig::default())
 }
 
 /// The preset called `name` as overrides on top of `base` (the configured `[agent]`): each
 /// preset changes only the settings that define it (policy, budget, a switched-off module)
 /// and keeps every other setting of `base`.
-pub fn apply_preset(name: &str, base: &AgentConfig) -> Result<AgentConfig, UnknownPreset> {
-    match find_preset(name) {
+pub fn apply_variant(name: &str, base: &AgentConfig) -> Result<AgentConfig, UnknownVariant> {
+    match find_variant(name) {
         Some(preset) => Ok((preset.overrides)(base)),
-        None => Err(UnknownPreset {
+        None => Err(UnknownVariant {
             name: name.to_string(),
-            known: PRESETS
+            known: VARIANTS
                 .iter()
                 .map(|p| p.name)
                 .collect::<Vec<_>>()
@@ -218,29 +218,29 @@ mod tests {
         let mut base = AgentConfig::default();
         base.dialogue.branch_radius_m = 1.7;
         base.perception.min_detection_score = 0.4;
-        let c = apply_preset("no-room", &base).unwrap();
+        let c = apply_variant("no-room", &base).unwrap();
         assert_eq!(c.dialogue.branch_radius_m, 1.7);
         assert_eq!(c.perception.min_detection_score, 0.4);
         assert!(!c.scoring.room_bonus);
-        let fbe = apply_preset("fbe", &base).unwrap();
+        let fbe = apply_variant("fbe", &base).unwrap();
         assert_eq!(fbe.dialogue.branch_radius_m, 1.7);
         assert_eq!(
             fbe.perception.min_detection_score,
             BASELINE_MIN_DETECTION_SCORE
         );
         assert_eq!(
-            preset_config("sain-d").unwrap(),
-            apply_preset("sain-d", &AgentConfig::default()).unwrap()
+            variant_config("sain-d").unwrap(),
+            apply_variant("sain-d", &AgentConfig::default()).unwrap()
         );
     }
 
     #[test]
     fn every_preset_builds_a_valid_config() {
-        for p in PRESETS {
-            let c = preset_config(p.name).unwrap();
+        for p in VARIANTS {
+            let c = variant_config(p.name).unwrap();
             c.validate().unwrap();
         }
-        assert!(preset_config("sain-x")
+        assert!(variant_config("sain-x")
             .unwrap_err()
             .known
             .contains("sain-d"));
@@ -249,39 +249,43 @@ mod tests {
     #[test]
     fn presets_set_the_papers_budgets_and_switches() {
         assert_eq!(
-            preset_config("sain-d").unwrap().dialogue.budget.label(),
+            variant_config("sain-d").unwrap().dialogue.budget.label(),
             "(1,inf,inf)"
         );
         assert_eq!(
-            preset_config("info-route").unwrap().dialogue.budget.label(),
+            variant_config("info-route")
+                .unwrap()
+                .dialogue
+                .budget
+                .label(),
             "(1,3,0)"
         );
         assert_eq!(
-            preset_config("balanced").unwrap().dialogue.budget.label(),
+            variant_config("balanced").unwrap().dialogue.budget.label(),
             "(1,1,1)"
         );
-        let d0 = preset_config("sain-d0").unwrap();
+        let d0 = variant_config("sain-d0").unwrap();
         assert!(!d0.dialogue.budget.allows(QuestionKind::Information));
-        assert!(!preset_config("no-route").unwrap().scoring.route_bonus);
-        assert!(preset_config("no-vqa-filter")
+        assert!(!variant_config("no-route").unwrap().scoring.route_bonus);
+        assert!(variant_config("no-vqa-filter")
             .unwrap()
             .perception
             .gate
             .is_none());
-        assert_eq!(preset_config("fbe").unwrap().policy, Policy::Fbe);
+        assert_eq!(variant_config("fbe").unwrap().policy, Policy::Fbe);
         assert_eq!(
-            preset_config("sain-d").unwrap().route.heading_fallback,
+            variant_config("sain-d").unwrap().route.heading_fallback,
             HeadingFallback::WhenMatcherDisagrees
         );
         assert_eq!(
-            preset_config("sain-d-paper")
+            variant_config("sain-d-paper")
                 .unwrap()
                 .route
                 .heading_fallback,
             HeadingFallback::Off
         );
         assert_eq!(
-            preset_config("no-similarity-verifier")
+            variant_config("no-similarity-verifier")
                 .unwrap()
                 .perception
                 .verifier,
