@@ -16,7 +16,7 @@
 use std::time::Instant;
 
 use sain_core::agent::{variant_config, Phase, Policy, SainAgent};
-use sain_eval::agent_run::{builtin_models, BuiltinModels};
+use sain_eval::run::agent_run::{builtin_models, BuiltinModels};
 use sain_perception_sim::{FrameTruth, SimPerceptionConfig};
 use sain_sim::episode::generate::{generate_episodes, EpisodeGeneratorConfig};
 use sain_sim::episode::Episode;
@@ -31,7 +31,7 @@ const EPISODE_SEED: u64 = 2026;
 const REPEATS: usize = 3;
 /// Slowest steps listed per variant.
 const SLOWEST_SHOWN: usize = 8;
-/// Consecutive questions allowed without a counted action (as in `sain_eval::agent_run`).
+/// Consecutive questions allowed without a counted action (as in `sain_eval::run::agent_run`).
 const MAX_QUESTIONS_IN_A_ROW: u32 = 50;
 
 /// What kind of work a step did.

@@ -14,8 +14,8 @@ mod model_servers;
 
 use divan::counter::ItemsCount;
 use sain_core::agent::AgentConfig;
-use sain_eval::agent_run::{run_agent_with, RunOptions};
-use sain_eval::model_set::{ModelSource, ModelsConfig};
+use sain_eval::run::agent_run::{run_agent_with, RunOptions};
+use sain_eval::run::model_set::{ModelSource, ModelsConfig};
 use sain_sim::episode::{generate_episodes, Episode, EpisodeGeneratorConfig};
 use sain_sim::world::WorldConfig;
 

@@ -23,8 +23,8 @@ use sain_core::{
     DepthFrame, Detection, FrameView, GraphConfig, Grid, NodeKind, ObjectMap, ObjectMapConfig,
     ObstacleMap, ObstacleMapConfig, RoomMap, RoomMapConfig, TopologicalGraph, ValueMap,
 };
-use sain_eval::agent_run::builtin_models;
-use sain_eval::frames_tour::tour_action;
+use sain_eval::run::agent_run::builtin_models;
+use sain_eval::tools::frames_tour::tour_action;
 use sain_models::ops::{DetectionRequest, SegmentationRequest};
 use sain_models::FrameRef;
 use sain_perception_sim::{FrameTruth, SimPerceptionConfig};

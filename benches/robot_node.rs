@@ -19,7 +19,7 @@
 
 use std::time::Instant;
 
-use sain_eval::frames_tour::tour_action;
+use sain_eval::tools::frames_tour::tour_action;
 use sain_robot::config::RobotConfig;
 use sain_robot::motion::{Move, MoveCommand, MoveKind};
 use sain_robot::msg::{CameraInfo, Header, Image, Odometry, RosMessage, Time, Twist};

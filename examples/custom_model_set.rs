@@ -9,8 +9,8 @@ use std::sync::Arc;
 
 use anyhow::{Context, Result};
 use sain_core::agent::{variant_config, SainAgent};
-use sain_eval::agent_run::builtin_models;
-use sain_eval::eval_set::EvalSet;
+use sain_eval::run::agent_run::builtin_models;
+use sain_eval::run::eval_set::EvalSet;
 use sain_models::{
     AnswerToFactsRequest, PhrasedQuestion, QuestionRequest, RefineRequest, RefinedEvidence,
     RoomRelevance, RoomRelevanceRequest, RouteIntent, RouteIntentRequest, RouteMatch,

@@ -5,8 +5,8 @@
 
 use anyhow::{Context, Result};
 use sain_core::agent::{variant_config, SainAgent};
-use sain_eval::agent_run::{builtin_models, BuiltinModels};
-use sain_eval::eval_set::EvalSet;
+use sain_eval::run::agent_run::{builtin_models, BuiltinModels};
+use sain_eval::run::eval_set::EvalSet;
 use sain_perception_sim::{FrameTruth, SimPerceptionConfig};
 use sain_sim::world::{EpisodeWorld, WorldConfig};
 use sain_types::Action;

@@ -7,8 +7,8 @@ use anyhow::{Context, Result};
 use sain_robot::RobotConfig;
 use serde::Deserialize;
 
-pub use sain_eval::bounded_file::read_bounded_text;
-pub use sain_eval::sain_config::{validate, SainConfig};
+pub use sain_eval::config::sain_config::{validate, SainConfig};
+pub use sain_eval::store::bounded_file::read_bounded_text;
 
 /// Reads the configuration (defaults when `path` is `None`) and validates it. The
 /// `[robot]` table is read by [`load_robot`].
@@ -77,7 +77,7 @@ mod tests {
     use proptest::prelude::*;
 
     use super::*;
-    use sain_eval::model_set::{BackendKind, ModelsConfig};
+    use sain_eval::run::model_set::{BackendKind, ModelsConfig};
 
     #[test]
     fn a_bom_and_bounds_are_handled() {

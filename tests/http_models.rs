@@ -10,12 +10,12 @@ mod common;
 use std::sync::atomic::Ordering;
 
 use sain_core::agent::AgentConfig;
-use sain_eval::agent_run::{run_agent_with, AgentRunner, RunOptions};
-use sain_eval::batch::{run_batch, BatchSpec};
-use sain_eval::metrics::SuccessConfig;
-use sain_eval::model_set::ModelSource;
-use sain_eval::records::{read_records, EpisodeRecord, RecordWriter};
-use sain_eval::shard::work_items;
+use sain_eval::report::metrics::SuccessConfig;
+use sain_eval::run::agent_run::{run_agent_with, AgentRunner, RunOptions};
+use sain_eval::run::batch::{run_batch, BatchSpec};
+use sain_eval::run::model_set::ModelSource;
+use sain_eval::run::shard::work_items;
+use sain_eval::store::records::{read_records, EpisodeRecord, RecordWriter};
 use sain_models::http::ModelTape;
 use sain_models::Operation;
 use sain_sim::world::WorldConfig;

@@ -17,7 +17,7 @@ use sain_core::{
     ObjectMapConfig, ObstacleMap, ObstacleMapConfig, RoomMap, RoomMapConfig, TopologicalGraph,
     ValueMap,
 };
-use sain_eval::frames_tour::spin_then_goal_action;
+use sain_eval::tools::frames_tour::spin_then_goal_action;
 use sain_sim::episode::{generate_episodes, Episode, EpisodeGeneratorConfig};
 use sain_sim::house::House;
 use sain_sim::world::{EpisodeWorld, WorldConfig};

@@ -8,9 +8,9 @@ use std::io::Write as _;
 use std::process::{Command, Stdio};
 
 use sain_core::agent::variant_config;
-use sain_eval::agent_run::{run_agent_with, RunOptions};
-use sain_eval::model_set::ModelSource;
-use sain_eval::oracle::{OracleKind, OracleSettings, OracleSource, PUBLIC_QUESTION_CAP};
+use sain_eval::run::agent_run::{run_agent_with, RunOptions};
+use sain_eval::run::model_set::ModelSource;
+use sain_eval::run::oracle::{OracleKind, OracleSettings, OracleSource, PUBLIC_QUESTION_CAP};
 use sain_models::http::{ModelTape, OpenAiConfig};
 use sain_sim::world::WorldConfig;
 use sain_types::QuestionKind;
@@ -35,7 +35,7 @@ fn http_settings(base: &str) -> OracleSettings {
     }
 }
 
-fn run_with(oracle: OracleSource, index: usize) -> sain_eval::agent_run::AgentRun {
+fn run_with(oracle: OracleSource, index: usize) -> sain_eval::run::agent_run::AgentRun {
     let episode = episodes(4).remove(index);
     let options = RunOptions {
         oracle,
@@ -374,14 +374,14 @@ fn serve_npc_llm() -> (String, std::sync::Arc<std::sync::Mutex<Vec<String>>>) {
 
 fn npc_settings(base: &str) -> OracleSettings {
     OracleSettings {
-        http_mode: sain_eval::oracle::HttpOracleMode::Npc,
+        http_mode: sain_eval::run::oracle::HttpOracleMode::Npc,
         ..http_settings(base)
     }
 }
 
 #[test]
 fn the_npc_mode_classifies_then_answers_as_the_public_npc() {
-    use sain_eval::oracle::npc::{NO_PHRASES, YES_PHRASES};
+    use sain_eval::run::oracle::npc::{NO_PHRASES, YES_PHRASES};
     let (base, prompts) = serve_npc_llm();
     let oracle = OracleSource::new(&npc_settings(&base), None).unwrap();
     assert!(
@@ -460,7 +460,7 @@ fn the_npc_mode_classifies_then_answers_as_the_public_npc() {
 
 #[test]
 fn npc_disambiguation_says_yes_only_with_the_target_in_view_and_near() {
-    use sain_eval::oracle::npc::{NO_PHRASES, NPC_DONE_MAX_PATH_M, YES_PHRASES};
+    use sain_eval::run::oracle::npc::{NO_PHRASES, NPC_DONE_MAX_PATH_M, YES_PHRASES};
     use sain_sim::world::EpisodeWorld;
     use sain_types::Pose2;
     let (base, _) = serve_npc_llm();

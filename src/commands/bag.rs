@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand, ValueEnum};
-use sain_eval::action_script::parse_moves;
+use sain_eval::tools::action_script::parse_moves;
 use sain_robot::bag::export::{export_episode, ExportOptions};
 use sain_robot::bag::replay::{replay_bag, ScriptedAnswers};
 use sain_robot::outputs::RunHeader;
@@ -107,7 +107,7 @@ fn run_bag(args: &BagRunArgs, config: &SainConfig, robot: &sain_robot::RobotConf
     } else {
         &mut scripted
     };
-    let mut watch = |step: &sain_eval::agent_run::StepView| recorders.watch(step);
+    let mut watch = |step: &sain_eval::run::agent_run::StepView| recorders.watch(step);
     let mut recorder = RunRecorder::new(&mut watch);
     outln!("bag {source}: {} ({})", args.instruction, preset.label);
     let outcome = replay_bag(

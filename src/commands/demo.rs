@@ -38,7 +38,7 @@ pub fn run(args: &DemoArgs, config: &SainConfig) -> Result<()> {
         file.display()
     );
     for episode in episodes.iter().take(args.render) {
-        let files = sain_eval::episode_render::render_episode_files(
+        let files = sain_eval::tools::episode_render::render_episode_files(
             episode,
             &config.world,
             &args.out.join("render"),

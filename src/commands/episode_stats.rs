@@ -6,8 +6,8 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use sain_eval::episode_stats::{distributions, houses_of, SampleSummary};
-use sain_eval::eval_set::EvalSet;
+use sain_eval::run::eval_set::EvalSet;
+use sain_eval::tools::episode_stats::{distributions, houses_of, SampleSummary};
 use sain_sim::episode::read_episodes;
 
 /// Arguments of `sain episode-stats`.

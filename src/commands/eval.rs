@@ -12,24 +12,24 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
-use sain_eval::agent_run::AgentRunner;
-use sain_eval::batch::{run_batch, BatchSpec};
-use sain_eval::eval_set::EvalSet;
-use sain_eval::manifest::RunManifest;
-use sain_eval::merge::merge_runs;
-use sain_eval::metrics::SuccessConfig;
-use sain_eval::model_set::ModelSource;
-use sain_eval::oracle::{OracleKind, OracleSource};
-use sain_eval::preset::TablePreset;
-use sain_eval::records::{record_keys, write_records, RecordWriter};
-use sain_eval::reference::{ExpertRunner, EXPERT_VARIANT};
-use sain_eval::report::{build_report, Report, ReportOptions};
-use sain_eval::run_folder::{pending_items, RunFolder, RunFolderError};
-use sain_eval::run_plan::{
+use sain_eval::config::preset::TablePreset;
+use sain_eval::report::metrics::SuccessConfig;
+use sain_eval::report::tables::{build_report, Report, ReportOptions};
+use sain_eval::run::agent_run::AgentRunner;
+use sain_eval::run::batch::{run_batch, BatchSpec};
+use sain_eval::run::eval_set::EvalSet;
+use sain_eval::run::model_set::ModelSource;
+use sain_eval::run::oracle::{OracleKind, OracleSource};
+use sain_eval::run::reference::{ExpertRunner, EXPERT_VARIANT};
+use sain_eval::run::run_plan::{
     check_episodes_fit, check_variants, resolve_variants, worker_threads, VariantRunner,
 };
-use sain_eval::shard::{work_items, Shard};
-use sain_eval::shard_env::{shard_from_env, ShardSpec, SCHEDULER_ENV_VARS};
+use sain_eval::run::shard::{work_items, Shard};
+use sain_eval::run::shard_env::{shard_from_env, ShardSpec, SCHEDULER_ENV_VARS};
+use sain_eval::store::manifest::RunManifest;
+use sain_eval::store::merge::merge_runs;
+use sain_eval::store::records::{record_keys, write_records, RecordWriter};
+use sain_eval::store::run_folder::{pending_items, RunFolder, RunFolderError};
 use sain_sim::episode::{read_episodes, Episode};
 
 use crate::config::SainConfig;
@@ -324,7 +324,7 @@ fn run_pending(
     folder: &RunFolder,
     episodes: &[Episode],
     variants: &[String],
-    pending: &[sain_eval::shard::WorkItem],
+    pending: &[sain_eval::run::shard::WorkItem],
     jobs: usize,
     config: &SainConfig,
     agent: AgentRunner,
@@ -359,7 +359,7 @@ fn run_pending(
     let left = Mutex::new(left);
     let start = Instant::now();
     let now_ms = move || u64::try_from(start.elapsed().as_millis()).unwrap_or(u64::MAX);
-    let on_record = |record: &sain_eval::records::EpisodeRecord| {
+    let on_record = |record: &sain_eval::store::records::EpisodeRecord| {
         bar.inc(1);
         bar.set_message(format!("{} {}", record.variant, record.episode_id));
         let finished = left.lock().ok().and_then(|mut left| {

@@ -5,9 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use sain_eval::action_script::parse_moves;
-use sain_eval::frames_folder::FramesWriter;
-use sain_eval::frames_tour::export_frames;
+use sain_eval::tools::action_script::parse_moves;
+use sain_eval::tools::frames_folder::FramesWriter;
+use sain_eval::tools::frames_tour::export_frames;
 use sain_sim::world::EpisodeWorld;
 
 use crate::config::SainConfig;

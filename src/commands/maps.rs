@@ -1,13 +1,15 @@
 //! `sain maps`: rebuilds every map from a folder of frames and draws them (the work is
-//! [`sain_eval::maps_from_frames::rebuild_maps`]); writes PNG drawings, `.npy` grids and a
+//! [`sain_eval::tools::maps_from_frames::rebuild_maps`]); writes PNG drawings, `.npy` grids and a
 //! `maps.json` summary, and prints the summary's counts and median times.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use sain_core::agent::config::MapsConfig;
-use sain_eval::frames_folder::{FramesFolder, MAX_FRAME_META_BYTES};
-use sain_eval::maps_from_frames::{rebuild_maps, selected_frames, FrameScores, RebuildOptions};
+use sain_eval::tools::frames_folder::{FramesFolder, MAX_FRAME_META_BYTES};
+use sain_eval::tools::maps_from_frames::{
+    rebuild_maps, selected_frames, FrameScores, RebuildOptions,
+};
 
 /// Where each frame's image-text score for the value map comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use sain_eval::model_set::ModelSource;
-use sain_eval::oracle::OracleSource;
+use sain_eval::run::model_set::ModelSource;
+use sain_eval::run::oracle::OracleSource;
 use sain_models::http::{ModelTape, TapeMode};
 
 /// Options that record or replay every model request.

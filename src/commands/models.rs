@@ -1,6 +1,6 @@
 //! `sain models check` and `sain models call`: reach the configured model backends, run one
 //! call of each operation on a rendered frame, or one operation by hand (the work is
-//! [`sain_eval::model_calls`]; this reads the input, prints the table and the result).
+//! [`sain_eval::tools::model_calls`]; this reads the input, prints the table and the result).
 
 use std::path::PathBuf;
 
@@ -8,7 +8,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Subcommand};
 use serde_json::Value;
 
-use sain_eval::model_calls::{
+use sain_eval::tools::model_calls::{
     build_backends, call_operation, check_operations, check_oracle, failure_message,
     fill_region_mask, merge_request, render_start_view, subject_category, validate_request,
     CheckRow, CheckStatus, Samples,

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use anyhow::{Context, Result};
 use clap::{Args, Subcommand};
 
-use sain_eval::perception_stats::{measure_perception, PerceptionStatsReport};
+use sain_eval::tools::perception_stats::{measure_perception, PerceptionStatsReport};
 use sain_sim::episode::read_episodes;
 
 use crate::config::SainConfig;

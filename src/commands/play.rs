@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use sain_eval::action_script::parse_actions;
+use sain_eval::tools::action_script::parse_actions;
 use sain_sim::world::EpisodeWorld;
 use sain_types::Action;
 
@@ -64,7 +64,7 @@ pub fn run(args: &PlayArgs, config: &SainConfig) -> Result<()> {
             outln!("A: {}", outcome.observation.answer.unwrap_or_default());
         }
     }
-    let metrics = sain_eval::outcome::score_log(
+    let metrics = sain_eval::run::outcome::score_log(
         &episode.episode_id,
         world.log(),
         &sain_eval::SuccessConfig::default(),

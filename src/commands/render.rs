@@ -1,11 +1,11 @@
 //! `sain render`: the start view of one episode and a top-down map of its house
-//! ([`sain_eval::episode_render::render_episode_files`]).
+//! ([`sain_eval::tools::episode_render::render_episode_files`]).
 
 use std::path::PathBuf;
 
 use anyhow::Result;
 use clap::Args;
-use sain_eval::episode_render::render_episode_files;
+use sain_eval::tools::episode_render::render_episode_files;
 
 use crate::config::SainConfig;
 

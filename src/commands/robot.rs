@@ -87,7 +87,7 @@ pub fn run(args: &RobotArgs, config: &SainConfig, config_path: Option<&Path>) ->
         robot.topics.odometry,
         robot.topics.cmd_vel
     );
-    let mut watch = |step: &sain_eval::agent_run::StepView| recorders.watch(step);
+    let mut watch = |step: &sain_eval::run::agent_run::StepView| recorders.watch(step);
     let mut recorder = RunRecorder::new(&mut watch);
     let outcome = RobotSession::new(&robot, &mut link, answers, args.instruction.clone())
         .with_failure_limit(std::sync::Arc::clone(&models.meter), config.models.failure)

@@ -22,12 +22,12 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use sain_core::agent::{apply_variant, find_variant, VARIANTS};
-use sain_eval::agent_run::{run_agent_watched, AgentRun, RunOptions};
-use sain_eval::model_set::ModelSource;
-use sain_eval::oracle::{OracleKind, OracleSource, TerminalOracle};
-use sain_eval::outcome::{score_log, ScoredEpisode};
-use sain_eval::pictures::{draw_agent_maps, draw_ground_truth, EpisodeVideo, PictureTitle};
-use sain_eval::timeline::EpisodeTimeline;
+use sain_eval::report::pictures::{draw_agent_maps, draw_ground_truth, EpisodeVideo, PictureTitle};
+use sain_eval::report::timeline::EpisodeTimeline;
+use sain_eval::run::agent_run::{run_agent_watched, AgentRun, RunOptions};
+use sain_eval::run::model_set::ModelSource;
+use sain_eval::run::oracle::{OracleKind, OracleSource, TerminalOracle};
+use sain_eval::run::outcome::{score_log, ScoredEpisode};
 use sain_eval::SuccessConfig;
 use sain_sim::episode::{generate_episodes, read_episodes, Episode};
 use sain_types::QuestionKind;
@@ -153,7 +153,7 @@ struct CandidateRecord<'a> {
     frames_seen: usize,
 }
 
-/// `episode.json` of `sain run` (the benchmark's per-episode record is `sain_eval::records::EpisodeRecord`).
+/// `episode.json` of `sain run` (the benchmark's per-episode record is `sain_eval::store::records::EpisodeRecord`).
 #[derive(Serialize)]
 struct EpisodeJson<'a> {
     episode_id: &'a str,

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use sain_eval::eval_set::EvalSet;
+use sain_eval::run::eval_set::EvalSet;
 use sain_robot::closed_loop::{run_closed_loop, Transport};
 use sain_robot::sim_robot::SimRobotSettings;
 use sain_sim::episode::read_episodes;

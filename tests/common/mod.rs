@@ -6,8 +6,8 @@ pub mod model_servers;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use sain_eval::records::{read_records, EpisodeRecord};
-use sain_eval::shard_env::SCHEDULER_ENV_VARS;
+use sain_eval::run::shard_env::SCHEDULER_ENV_VARS;
+use sain_eval::store::records::{read_records, EpisodeRecord};
 use sain_sim::episode::{generate_episodes, write_episodes, Episode, EpisodeGeneratorConfig};
 
 /// Runs the `sain` binary with `args`.

@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
-use sain_eval::model_set::ModelsConfig;
+use sain_eval::run::model_set::ModelsConfig;
 use serde_json::{json, Value};
 
 /// Which faults a server injects.

@@ -4,8 +4,8 @@ use sain_sim::catalogue::Category;
 use sain_sim::episode::{Episode, EPISODE_SCHEMA_VERSION};
 use sain_sim::world::DialogueTurn;
 
-use crate::metrics::FailureKind;
-use crate::records::{EpisodeRecord, RecordQuestions, RECORD_SCHEMA_VERSION};
+use crate::report::metrics::FailureKind;
+use crate::store::records::{EpisodeRecord, RecordQuestions, RECORD_SCHEMA_VERSION};
 
 /// An episode that only needs to be named (no world is built from it).
 pub(crate) fn fake_episode(id: &str, start_distance_m: f64) -> Episode {

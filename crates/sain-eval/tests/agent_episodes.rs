@@ -6,8 +6,8 @@
 use glam::DVec2;
 use sain_core::agent::trace::AnswerEffect;
 use sain_core::agent::{variant_config, QuestionBudget};
-use sain_eval::agent_run::{run_agent, run_variant, AgentRun, RunOptions};
-use sain_eval::outcome::score_log;
+use sain_eval::run::agent_run::{run_agent, run_variant, AgentRun, RunOptions};
+use sain_eval::run::outcome::score_log;
 use sain_eval::SuccessConfig;
 use sain_models::CandidateLabel;
 use sain_sim::episode::generate::{generate_episodes, EpisodeGeneratorConfig};

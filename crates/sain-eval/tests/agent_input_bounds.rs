@@ -6,7 +6,7 @@
 use sain_core::agent::{
     variant_config, AgentError, SainAgent, MAX_ANSWER_CHARS, MAX_INSTRUCTION_CHARS,
 };
-use sain_eval::agent_run::builtin_models;
+use sain_eval::run::agent_run::builtin_models;
 use sain_perception_sim::SimPerceptionConfig;
 use sain_sim::episode::generate::{generate_episodes, EpisodeGeneratorConfig};
 use sain_sim::world::{EpisodeWorld, WorldConfig};

@@ -7,7 +7,7 @@
 use std::io::Write;
 
 use proptest::prelude::*;
-use sain_eval::records::{parse_record_line, read_records, RecordError};
+use sain_eval::store::records::{parse_record_line, read_records, RecordError};
 
 const GOOD: &str = r#"{"schema_version":1,"variant":"sain-d","episode_id":"e1","house_seed":7,"target_category":"chair","success":true,"spl":0.5,"oracle_success":true,"ne_m":0.4,"steps":10,"questions":{"information":1,"route":1,"disambiguation":1,"total":3},"failure":null,"called_stop":true,"start_distance_m":4.0,"path_length_m":8.0,"collisions":0,"model_calls":5,"wall_ms":12,"dialogue":[]}"#;
 
@@ -15,7 +15,7 @@ fn good_line(episode: usize) -> String {
     GOOD.replace("\"e1\"", &format!("\"e{episode}\""))
 }
 
-fn read_bytes(bytes: &[u8]) -> Result<sain_eval::records::RecordScan, RecordError> {
+fn read_bytes(bytes: &[u8]) -> Result<sain_eval::store::records::RecordScan, RecordError> {
     let mut file = tempfile::NamedTempFile::new().unwrap();
     file.write_all(bytes).unwrap();
     file.flush().unwrap();

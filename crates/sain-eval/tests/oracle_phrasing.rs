@@ -4,9 +4,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used)] // An integration test may unwrap.
 
-use sain_eval::agent_run::{run_variant, RunOptions};
-use sain_eval::eval_set::EvalSet;
-use sain_eval::outcome::score_log;
+use sain_eval::run::agent_run::{run_variant, RunOptions};
+use sain_eval::run::eval_set::EvalSet;
+use sain_eval::run::outcome::score_log;
 use sain_eval::SuccessConfig;
 use sain_sim::oracle::Phrasing;
 use sain_sim::world::WorldConfig;

@@ -9,9 +9,9 @@
 use std::path::Path;
 use std::process::Command;
 
-use sain_eval::records::{EpisodeRecord, RecordQuestions, RECORD_SCHEMA_VERSION};
-use sain_eval::report::{build_report, ReportOptions};
-use sain_eval::report_html::{report_html, HtmlInputs};
+use sain_eval::report::report_html::{report_html, HtmlInputs};
+use sain_eval::report::tables::{build_report, ReportOptions};
+use sain_eval::store::records::{EpisodeRecord, RecordQuestions, RECORD_SCHEMA_VERSION};
 use sain_eval::FailureKind;
 
 fn record(variant: &str, episode: &str, spl: f64, steps: u32) -> EpisodeRecord {

@@ -7,12 +7,12 @@ use std::sync::Mutex;
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use sain_eval::batch::EpisodeRun;
-use sain_eval::manifest::RunManifest;
-use sain_eval::metrics::SuccessConfig;
-use sain_eval::records::{record_keys, EpisodeRecord, RecordKey, RecordWriter};
-use sain_eval::report::{build_report, ReportOptions};
-use sain_eval::run_folder::RunFolder;
+use sain_eval::report::metrics::SuccessConfig;
+use sain_eval::report::tables::{build_report, ReportOptions};
+use sain_eval::run::batch::EpisodeRun;
+use sain_eval::store::manifest::RunManifest;
+use sain_eval::store::records::{record_keys, EpisodeRecord, RecordKey, RecordWriter};
+use sain_eval::store::run_folder::RunFolder;
 use sain_sim::episode::Episode;
 
 use crate::error::SainError;

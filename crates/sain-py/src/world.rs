@@ -6,11 +6,11 @@ use std::sync::{Arc, Mutex};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use sain_eval::agent_run::{builtin_models, run_variant, run_variant_watched, RunOptions};
-use sain_eval::eval_set::EvalSet;
-use sain_eval::metrics::SuccessConfig;
-use sain_eval::outcome::score_log;
-use sain_eval::timeline::EpisodeTimeline;
+use sain_eval::report::metrics::SuccessConfig;
+use sain_eval::report::timeline::EpisodeTimeline;
+use sain_eval::run::agent_run::{builtin_models, run_variant, run_variant_watched, RunOptions};
+use sain_eval::run::eval_set::EvalSet;
+use sain_eval::run::outcome::score_log;
 use sain_perception_sim::{FrameTruth, SimPerception, SimPerceptionConfig};
 use sain_sim::episode::{
     generate_episodes, read_episodes, write_episodes, Episode, EpisodeGeneratorConfig,
@@ -118,7 +118,9 @@ pub fn generate(
 pub fn eval_set(py: Python<'_>, name: &str) -> PyResult<Vec<PyEpisode>> {
     let set: EvalSet = name
         .parse()
-        .map_err(|e: sain_eval::eval_set::UnknownEvalSet| PyValueError::new_err(e.to_string()))?;
+        .map_err(|e: sain_eval::run::eval_set::UnknownEvalSet| {
+            PyValueError::new_err(e.to_string())
+        })?;
     let episodes = py
         .detach(|| set.episodes())
         .map_err(|e| SainError::new_err(e.to_string()))?;

@@ -8,9 +8,9 @@
 use std::sync::Arc;
 
 use sain_core::agent::{apply_variant, AgentError, SainAgent};
-use sain_eval::agent_run::StepView;
-use sain_eval::model_set::{ModelSetError, ModelSource};
-use sain_eval::outcome::{score_log, ScoredEpisode};
+use sain_eval::run::agent_run::StepView;
+use sain_eval::run::model_set::{ModelSetError, ModelSource};
+use sain_eval::run::outcome::{score_log, ScoredEpisode};
 use sain_eval::SuccessConfig;
 use sain_perception_sim::{FrameTruth, SimPerception};
 use sain_sim::episode::Episode;
@@ -220,11 +220,11 @@ pub fn run_closed_loop(
     transport: Transport,
 ) -> Result<ClosedLoopOutcome, ClosedLoopError> {
     let success = SuccessConfig::default();
-    let native = sain_eval::agent_run::run_variant(
+    let native = sain_eval::run::agent_run::run_variant(
         episode,
         variant,
         world_config,
-        &sain_eval::agent_run::RunOptions {
+        &sain_eval::run::agent_run::RunOptions {
             keep_traces: true,
             ..Default::default()
         },
@@ -344,7 +344,7 @@ fn compose(frame: Pose2, local: Pose2) -> Pose2 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use sain_eval::eval_set::EvalSet;
+    use sain_eval::run::eval_set::EvalSet;
 
     #[test]
     fn built_in_episodes_complete_through_the_node_as_their_native_runs_begin() {

@@ -9,8 +9,8 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec2;
 use sain_core::agent::SainAgent;
-use sain_eval::maps_from_frames::{write_maps, MapCosts, MapLayers, MapsFromFramesError};
-use sain_eval::pictures::{draw_agent_maps_of, PictureTitle};
+use sain_eval::report::pictures::{draw_agent_maps_of, PictureTitle};
+use sain_eval::tools::maps_from_frames::{write_maps, MapCosts, MapLayers, MapsFromFramesError};
 use sain_models::CostSnapshot;
 use serde::Serialize;
 use thiserror::Error;
@@ -39,7 +39,7 @@ pub enum OutputError {
     Maps(#[from] MapsFromFramesError),
     /// The picture could not be drawn.
     #[error("drawing the maps: {0}")]
-    Picture(#[from] sain_eval::pictures::PictureError),
+    Picture(#[from] sain_eval::report::pictures::PictureError),
     /// The picture could not be saved.
     #[error("saving the maps' picture: {0}")]
     Draw(#[from] sain_draw::DrawError),

@@ -2,7 +2,7 @@
 //! episode log that the video and timeline recorders read.
 
 use sain_core::agent::{SainAgent, StepTrace};
-use sain_eval::agent_run::StepView;
+use sain_eval::run::agent_run::StepView;
 use sain_sim::world::{DialogueTurn, EpisodeLog};
 use sain_types::{Action, Observation, Pose2};
 use serde::Serialize;

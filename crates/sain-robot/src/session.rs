@@ -9,8 +9,8 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use sain_core::agent::{AgentError, SainAgent};
-use sain_eval::agent_run::StepView;
-use sain_eval::model_set::FailurePolicy;
+use sain_eval::run::agent_run::StepView;
+use sain_eval::run::model_set::FailurePolicy;
 use sain_models::CostMeter;
 use sain_types::{Action, Observation, Pose2, RgbImage};
 use serde_json::json;

@@ -4,7 +4,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 use sain_core::agent::{variant_config, SainAgent};
-use sain_eval::model_set::{ModelSource, ModelsConfig};
+use sain_eval::run::model_set::{ModelSource, ModelsConfig};
 use sain_types::Pose2;
 
 use crate::config::{MotionOutput, RobotConfig};

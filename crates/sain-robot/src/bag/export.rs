@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use sain_eval::frames_tour::tour_action;
+use sain_eval::tools::frames_tour::tour_action;
 use sain_sim::world::{EpisodeWorld, WorldError};
 use sain_types::{Action, Observation};
 use thiserror::Error;
