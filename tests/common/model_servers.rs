@@ -3,10 +3,18 @@
 //! content (the operation named by the JSON schema, the classes of the caption, the bbox of
 //! the prompt, the rooms asked about), with faults on request (HTTP 500, time-outs,
 //! malformed JSON, out-of-range scores and boxes, missing log-probabilities).
+//!
+//! The server is a small HTTP/1.1 server over `std::net`: keep-alive connections, one
+//! thread per connection, `TCP_NODELAY` set and each response written in one piece (so no
+//! Nagle or delayed-ACK stall adds to a request), and counters of the requests, the
+//! connections and the time spent answering ([`ServerStats`]).
 
+use std::collections::HashMap;
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::{TcpListener, TcpStream};
 use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::Arc;
-use std::time::Duration;
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
 use sain_eval::model_set::ModelsConfig;
 use serde_json::{json, Value};
@@ -28,7 +36,7 @@ pub const HEIGHT_PX: u32 = 120;
 /// Standard base64 (the test needs no crate for it).
 fn base64(bytes: &[u8]) -> String {
     const TABLE: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut out = String::with_capacity(bytes.len().div_ceil(3) * 4);
+    let mut out = Vec::with_capacity(bytes.len().div_ceil(3) * 4);
     for chunk in bytes.chunks(3) {
         let b = [
             chunk[0],
@@ -37,14 +45,14 @@ fn base64(bytes: &[u8]) -> String {
         ];
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         for i in 0..4 {
-            if i <= chunk.len() {
-                out.push(TABLE[((n >> (18 - 6 * i)) & 63) as usize] as char);
+            out.push(if i <= chunk.len() {
+                TABLE[((n >> (18 - 6 * i)) & 63) as usize]
             } else {
-                out.push('=');
-            }
+                b'='
+            });
         }
     }
-    out
+    String::from_utf8(out).unwrap()
 }
 
 /// The last user text of a chat request.
@@ -282,6 +290,25 @@ fn answer_detector(
     (200, reply.to_string(), Duration::ZERO)
 }
 
+/// What a server did so far. Clones share the counters.
+#[derive(Clone, Default)]
+pub struct ServerStats {
+    /// Requests received.
+    pub requests: Arc<AtomicU64>,
+    /// TCP connections accepted (fewer than requests when clients keep them alive).
+    pub connections: Arc<AtomicU64>,
+    /// Time spent answering, nanoseconds: from the whole request read to the response ready
+    /// to write (parsing, the answer, its JSON; not the sockets, not injected delays).
+    pub handling_ns: Arc<AtomicU64>,
+}
+
+impl ServerStats {
+    /// Time spent answering so far.
+    pub fn handling(&self) -> Duration {
+        Duration::from_nanos(self.handling_ns.load(Ordering::SeqCst))
+    }
+}
+
 /// A local server for `WIDTH_PX` x `HEIGHT_PX` frames answering every request on its own
 /// thread until the process ends: its base URL and the number of requests it received.
 pub fn serve(faults: Faults) -> (String, Arc<AtomicU64>) {
@@ -290,34 +317,132 @@ pub fn serve(faults: Faults) -> (String, Arc<AtomicU64>) {
 
 /// [`serve`] for frames of `width_px` x `height_px` (the size of MobileSAM's masks).
 pub fn serve_frames_of(faults: Faults, width_px: u32, height_px: u32) -> (String, Arc<AtomicU64>) {
-    let server = Arc::new(tiny_http::Server::http("127.0.0.1:0").unwrap());
-    let port = server.server_addr().to_ip().unwrap().port();
-    let count = Arc::new(AtomicU64::new(0));
-    let counter = Arc::clone(&count);
+    let (base, stats) = serve_with_stats(faults, width_px, height_px);
+    (base, stats.requests)
+}
+
+/// Answers of one server: every route counts its own requests, so that a route's answers
+/// depend on the order of that route's requests only (one client each), not on how the
+/// requests of different routes interleave.
+struct Routes {
+    faults: Faults,
+    frame_px: (u32, u32),
+    counts: Mutex<HashMap<String, u64>>,
+    stats: ServerStats,
+}
+
+impl Routes {
+    /// Status, body and the delay before answering, for one request.
+    fn answer(&self, method: &str, path: &str, body: &[u8]) -> (u16, String, Duration) {
+        let started = Instant::now();
+        if method == "GET" {
+            return (404, "{}".to_string(), Duration::ZERO);
+        }
+        let n = {
+            let mut counts = self.counts.lock().unwrap();
+            let count = counts.entry(path.to_string()).or_insert(0);
+            *count += 1;
+            *count - 1
+        };
+        // Request number 1 meets none of the faults or order-dependent answers.
+        let n = if matches!(self.faults, Faults::None) {
+            1
+        } else {
+            n
+        };
+        let body: Value = serde_json::from_slice(body).unwrap_or(Value::Null);
+        let answer = if path.ends_with("/chat/completions") {
+            answer_chat(&body, n, self.faults)
+        } else {
+            answer_detector(path, &body, n, self.faults, self.frame_px)
+        };
+        let spent = started.elapsed().as_nanos() as u64;
+        self.stats.handling_ns.fetch_add(spent, Ordering::SeqCst);
+        answer
+    }
+}
+
+/// [`serve_frames_of`] with the server's [`ServerStats`].
+pub fn serve_with_stats(faults: Faults, width_px: u32, height_px: u32) -> (String, ServerStats) {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let port = listener.local_addr().unwrap().port();
+    let stats = ServerStats::default();
+    let routes = Arc::new(Routes {
+        faults,
+        frame_px: (width_px, height_px),
+        counts: Mutex::new(HashMap::new()),
+        stats: stats.clone(),
+    });
     std::thread::spawn(move || {
-        for mut request in server.incoming_requests() {
-            let n = counter.fetch_add(1, Ordering::SeqCst);
-            // Request number 1 meets none of the faults or order-dependent answers.
-            let n = if matches!(faults, Faults::None) { 1 } else { n };
-            std::thread::spawn(move || {
-                let mut text = String::new();
-                let _ = std::io::Read::read_to_string(request.as_reader(), &mut text);
-                let body: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
-                let path = request.url().to_string();
-                let (status, reply, delay) = if *request.method() == tiny_http::Method::Get {
-                    (404, "{}".to_string(), Duration::ZERO)
-                } else if path.ends_with("/chat/completions") {
-                    answer_chat(&body, n, faults)
-                } else {
-                    answer_detector(&path, &body, n, faults, (width_px, height_px))
-                };
-                std::thread::sleep(delay);
-                let _ = request
-                    .respond(tiny_http::Response::from_string(reply).with_status_code(status));
-            });
+        for stream in listener.incoming().flatten() {
+            routes.stats.connections.fetch_add(1, Ordering::SeqCst);
+            let routes = Arc::clone(&routes);
+            std::thread::spawn(move || serve_connection(stream, &routes));
         }
     });
-    (format!("http://127.0.0.1:{port}"), count)
+    (format!("http://127.0.0.1:{port}"), stats)
+}
+
+/// Answers the requests of one keep-alive connection until the client closes it.
+fn serve_connection(stream: TcpStream, routes: &Routes) {
+    let _ = stream.set_nodelay(true);
+    let Ok(mut writer) = stream.try_clone() else {
+        return;
+    };
+    let mut reader = BufReader::new(stream);
+    while let Some((method, path, body, close)) = read_request(&mut reader) {
+        routes.stats.requests.fetch_add(1, Ordering::SeqCst);
+        let (status, reply, delay) = routes.answer(&method, &path, &body);
+        std::thread::sleep(delay);
+        let reason = match status {
+            200 => "OK",
+            404 => "Not Found",
+            500 => "Internal Server Error",
+            503 => "Service Unavailable",
+            _ => "Status",
+        };
+        let mut response = format!(
+            "HTTP/1.1 {status} {reason}\r\nContent-Type: application/json\r\nContent-Length: {}\r\n\r\n",
+            reply.len()
+        )
+        .into_bytes();
+        response.extend_from_slice(reply.as_bytes());
+        if writer.write_all(&response).is_err() || close {
+            return;
+        }
+    }
+}
+
+/// One request: method, path, body, and whether the client asked to close the connection.
+/// `None` when the connection ended or the request cannot be read.
+fn read_request(reader: &mut BufReader<TcpStream>) -> Option<(String, String, Vec<u8>, bool)> {
+    let mut line = String::new();
+    if reader.read_line(&mut line).ok()? == 0 {
+        return None;
+    }
+    let mut words = line.split_whitespace();
+    let (method, path) = (words.next()?.to_string(), words.next()?.to_string());
+    let (mut length, mut close) = (0usize, false);
+    loop {
+        let mut header = String::new();
+        if reader.read_line(&mut header).ok()? == 0 {
+            return None;
+        }
+        let header = header.trim_end();
+        if header.is_empty() {
+            break;
+        }
+        let (name, value) = header.split_once(':')?;
+        let (name, value) = (name.trim().to_ascii_lowercase(), value.trim());
+        if name == "content-length" {
+            length = value.parse().ok()?;
+        } else if name == "connection" && value.eq_ignore_ascii_case("close") {
+            close = true;
+        }
+    }
+    let mut body = vec![0; length];
+    reader.read_exact(&mut body).ok()?;
+    Some((method, path, body, close))
 }
 
 /// A `[models]` configuration with every trait served by the server at `base` (short

@@ -319,6 +319,10 @@ impl<B: Perception> Perception for Counted<B> {
     ) -> Result<Segmentation, ModelError> {
         self.timed(Operation::Segment, |b| b.segment(frame, request))
     }
+
+    fn scores_beside_detection(&self) -> bool {
+        self.inner.scores_beside_detection()
+    }
 }
 
 impl<B: Vlm> Vlm for Counted<B> {

@@ -289,6 +289,10 @@ impl<B: Perception> Perception for Guarded<B> {
             },
         )
     }
+
+    fn scores_beside_detection(&self) -> bool {
+        self.inner.scores_beside_detection()
+    }
 }
 
 impl<B: Vlm> Vlm for Guarded<B> {

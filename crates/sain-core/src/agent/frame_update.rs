@@ -26,6 +26,14 @@ pub(super) struct RoomBeliefs {
 }
 
 /// Integrates a new frame into every map and runs candidate perception.
+///
+/// The value map's image-text score and candidate perception (detection, segmentation,
+/// verification) need nothing from each other. When the perception backend asks for it
+/// ([`sain_models::Perception::scores_beside_detection`]: remote servers that can work at
+/// the same time), the score is asked for on a thread of its own while candidate perception
+/// runs, and the maps are integrated once both are done; otherwise the score comes first,
+/// then the maps, then candidate perception. Either way the report lists the errors in the
+/// same order (candidate perception's, then the score's).
 pub(super) fn integrate_frame(
     ep: &mut Episode,
     config: &AgentConfig,
@@ -37,34 +45,26 @@ pub(super) fn integrate_frame(
         source,
     };
     let image = FrameRef::new(&obs.rgb, obs.frame_id);
-    let mut errors = Vec::new();
     // The value map's score of this frame (FBE keeps no value map; a failed call writes none).
-    let value_score = if config.policy == Policy::Fbe {
-        None
-    } else {
+    let value_request = (config.policy != Policy::Fbe).then(|| {
         let category = ep.dialogue.facts.category.as_deref().unwrap_or("object");
-        let text = config.perception.value_prompt.replace("{c}", category);
-        match models
-            .perception
-            .image_text_score(image, &ImageTextScoreRequest { text })
-        {
-            Ok(s) => Some(s.score.clamp(0.0, 1.0)),
-            Err(e) => {
-                errors.push(format!("image_text_score: {e}"));
-                None
-            }
+        ImageTextScoreRequest {
+            text: config.perception.value_prompt.replace("{c}", category),
         }
+    });
+    let score = |request: &ImageTextScoreRequest| match models
+        .perception
+        .image_text_score(image, request)
+    {
+        Ok(s) => Ok(s.score.clamp(0.0, 1.0)),
+        Err(e) => Err(format!("image_text_score: {e}")),
     };
-    let frame = DepthFrame {
+    let depth = DepthFrame {
         depth_m: &obs.depth_m,
         intrinsics: &obs.intrinsics,
         odom_from_camera: &obs.odom_from_camera,
         frame_id: obs.frame_id,
     };
-    ep.maps
-        .pipeline(&config.maps.graph)
-        .integrate_frame(&frame, value_score)
-        .map_err(map_error)?;
     let frame = PerceptionFrame {
         rgb: &obs.rgb,
         depth_m: &obs.depth_m,
@@ -73,19 +73,64 @@ pub(super) fn integrate_frame(
         frame_id: obs.frame_id,
         base_in_odom_m: obs.odom_pose.position_m,
     };
-    let mut report = ep.candidates.process(
-        &frame,
-        models,
-        config.policy,
-        &ep.dialogue.facts,
-        &config.perception,
-    );
-    report.errors.extend(errors);
+    let (mut report, value) =
+        if value_request.is_some() && models.perception.scores_beside_detection() {
+            let (candidates, facts) = (&mut ep.candidates, &ep.dialogue.facts);
+            let (report, value) = std::thread::scope(|scope| {
+                let scored = value_request.as_ref().map(|request| {
+                    std::thread::Builder::new()
+                        .name("image-text score".into())
+                        .spawn_scoped(scope, || score(request))
+                        .map_err(|_| request)
+                });
+                let report =
+                    candidates.process(&frame, models, config.policy, facts, &config.perception);
+                let value = scored.map(|thread| match thread {
+                    // A panic of the call goes on here, as it would have without the thread.
+                    Ok(handle) => handle
+                        .join()
+                        .unwrap_or_else(|panic| std::panic::resume_unwind(panic)),
+                    // No thread could be started: the score is asked for here instead.
+                    Err(request) => score(request),
+                });
+                (report, value)
+            });
+            integrate_maps(ep, config, &depth, &value).map_err(map_error)?;
+            (report, value)
+        } else {
+            let value = value_request.as_ref().map(score);
+            integrate_maps(ep, config, &depth, &value).map_err(map_error)?;
+            let report = ep.candidates.process(
+                &frame,
+                models,
+                config.policy,
+                &ep.dialogue.facts,
+                &config.perception,
+            );
+            (report, value)
+        };
+    if let Some(Err(error)) = value {
+        report.errors.push(error);
+    }
     ep.steps_since_refresh += 1;
     if config.policy == Policy::Sain && ep.steps_since_refresh >= config.maps.refresh_every_steps {
         refresh_structure(ep, config, models, obs, &mut report.errors).map_err(map_error)?;
     }
     Ok(report)
+}
+
+/// Integrates a depth frame into the maps, with the frame's value score when there is one.
+fn integrate_maps(
+    ep: &mut Episode,
+    config: &AgentConfig,
+    depth: &DepthFrame<'_>,
+    value: &Option<Result<f32, String>>,
+) -> Result<(), MapError> {
+    let value_score = value.as_ref().and_then(|v| v.as_ref().ok().copied());
+    ep.maps
+        .pipeline(&config.maps.graph)
+        .integrate_frame(depth, value_score)?;
+    Ok(())
 }
 
 /// Rebuilds the graph and room maps, labels the room the agent is in and re-selects R*.
@@ -172,4 +217,88 @@ fn refresh_structure(
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::{Arc, Mutex};
+    use std::thread::ThreadId;
+
+    use sain_models::ops::{
+        DetectionRequest, Detections, ImageTextScore, Segmentation, SegmentationRequest,
+    };
+    use sain_models::{BuiltinLanguage, ModelError, Perception};
+
+    use super::super::test_support::{blank_observation, language_only, NoVision};
+    use super::*;
+
+    /// No vision, asking for the image-text score beside detection; notes the threads of
+    /// the score's calls.
+    #[derive(Default)]
+    struct NoVisionBeside {
+        score_threads: Mutex<Vec<ThreadId>>,
+    }
+
+    impl Perception for NoVisionBeside {
+        fn image_text_score(
+            &self,
+            frame: FrameRef<'_>,
+            request: &ImageTextScoreRequest,
+        ) -> Result<ImageTextScore, ModelError> {
+            if let Ok(mut threads) = self.score_threads.lock() {
+                threads.push(std::thread::current().id());
+            }
+            NoVision.image_text_score(frame, request)
+        }
+        fn detect(
+            &self,
+            frame: FrameRef<'_>,
+            request: &DetectionRequest,
+        ) -> Result<Detections, ModelError> {
+            NoVision.detect(frame, request)
+        }
+        fn segment(
+            &self,
+            frame: FrameRef<'_>,
+            request: &SegmentationRequest,
+        ) -> Result<Segmentation, ModelError> {
+            NoVision.segment(frame, request)
+        }
+        fn scores_beside_detection(&self) -> bool {
+            true
+        }
+    }
+
+    fn report_of(models: &ModelSet) -> Vec<String> {
+        let config = AgentConfig::default();
+        let mut ep = Episode::new(&config, Some("chair".into())).unwrap();
+        integrate_frame(&mut ep, &config, models, &blank_observation(0))
+            .unwrap()
+            .errors
+    }
+
+    #[test]
+    fn a_score_asked_for_beside_detection_gives_the_report_of_one_asked_for_first() {
+        let sequential = report_of(&language_only());
+        assert_eq!(sequential.len(), 2, "{sequential:?}");
+        assert!(sequential[0].starts_with("detect: "), "{sequential:?}");
+        assert!(
+            sequential[1].starts_with("image_text_score: "),
+            "{sequential:?}"
+        );
+        let beside = Arc::new(NoVisionBeside::default());
+        let models = ModelSet::new(
+            Arc::clone(&beside) as Arc<dyn Perception>,
+            Arc::new(NoVision),
+            Arc::new(BuiltinLanguage::new()),
+        );
+        assert_eq!(report_of(&models), sequential);
+        let threads = beside.score_threads.lock().unwrap().clone();
+        assert_eq!(threads.len(), 1);
+        assert_ne!(
+            threads[0],
+            std::thread::current().id(),
+            "on a thread of its own"
+        );
+    }
 }

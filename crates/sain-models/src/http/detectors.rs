@@ -31,7 +31,12 @@
 //! request per server at a time (a lock file per URL). So these clients default to one
 //! request in flight per server ([`DETECTOR_REQUESTS_IN_FLIGHT`]); raise the detectors'
 //! `transport.max_concurrent_requests` (`[models.http.detectors.transport]` in a `sain`
-//! configuration) only for servers that answer each request from state of its own.
+//! configuration) only for servers that answer each request from state of its own. Requests
+//! to different servers do run at the same time: the agent asks BLIP-2 ITM for a frame's
+//! score while it detects and segments in it ([`Perception::scores_beside_detection`]).
+//!
+//! Each frame is encoded once for all three servers (see [`EncodedImages`]): a step's
+//! detection, segmentations and image-text score send the same JPEG.
 //!
 //! Colour order: VLFM's clients pass RGB arrays to OpenCV's `imencode`, which treats them as
 //! BGR, and its servers decode with `imdecode` and use the result as RGB. So on the wire a
@@ -51,7 +56,7 @@ use crate::ops::*;
 use crate::types::{BinaryMask, FrameRef, PixelBox};
 
 use super::error::HttpError;
-use super::image_encoding::{encode_base64, swap_red_blue, ImageEncoding};
+use super::image_encoding::{EncodedImages, ImageEncoding};
 use super::transport::{validate_url, JsonClient, TransportConfig};
 
 /// Addresses and settings of the served detectors. A server without a URL makes its
@@ -293,13 +298,16 @@ pub fn decode_sam_mask(encoded: &str, width_px: u32, height_px: u32) -> Result<B
         .ok_or_else(|| "mask size mismatch".to_owned())
 }
 
-/// Clients for the three served models; each is optional.
+/// Clients for the three served models; each is optional. The three share the encoding of
+/// each frame (one JPEG for a step's detection, segmentations and image-text score), and
+/// clones share clients and encodings.
 #[derive(Debug, Clone)]
 pub struct ServedDetectors {
     config: DetectorServersConfig,
     grounding_dino: Option<JsonClient>,
     mobile_sam: Option<JsonClient>,
     blip2itm: Option<JsonClient>,
+    images: EncodedImages,
 }
 
 impl ServedDetectors {
@@ -316,6 +324,7 @@ impl ServedDetectors {
             mobile_sam: client(&config.mobile_sam_url)?,
             blip2itm: client(&config.blip2itm_url)?,
             config,
+            images: EncodedImages::default(),
         })
     }
 
@@ -348,15 +357,18 @@ impl ServedDetectors {
         &self.config
     }
 
-    fn wire_image(&self, image: &RgbImage) -> Result<String, HttpError> {
+    /// The frames encoded so far and kept for reuse.
+    pub fn encoded_images(&self) -> &EncodedImages {
+        &self.images
+    }
+
+    /// The image as sent: base64 of the JPEG, in OpenCV's channel order when configured.
+    fn wire_image(&self, image: &RgbImage) -> Result<std::sync::Arc<str>, HttpError> {
         let encoding = ImageEncoding::Jpeg {
             quality: self.config.jpeg_quality,
         };
-        if self.config.opencv_channel_order {
-            encode_base64(&swap_red_blue(image), encoding)
-        } else {
-            encode_base64(image, encoding)
-        }
+        self.images
+            .base64(image, encoding, self.config.opencv_channel_order)
     }
 
     fn client(
@@ -374,7 +386,7 @@ impl Perception for ServedDetectors {
         request: &ImageTextScoreRequest,
     ) -> Result<ImageTextScore, ModelError> {
         let client = Self::client(&self.blip2itm, Operation::ImageTextScore)?;
-        let body = json!({"image": self.wire_image(frame.rgb)?, "txt": request.text});
+        let body = json!({"image": &*self.wire_image(frame.rgb)?, "txt": request.text});
         let reply = client.post_json("", &body)?;
         let score = reply
             .body
@@ -399,7 +411,7 @@ impl Perception for ServedDetectors {
                 "detection needs at least one phrase",
             ));
         }
-        let body = json!({"image": self.wire_image(frame.rgb)?, "caption": caption});
+        let body = json!({"image": &*self.wire_image(frame.rgb)?, "caption": caption});
         let reply = client.post_json("", &body)?;
         let mut detections = parse_grounding_dino(&reply.body, frame.width_px(), frame.height_px())
             .map_err(|reason| malformed(client, reason))?;
@@ -417,7 +429,7 @@ impl Perception for ServedDetectors {
         let client = Self::client(&self.mobile_sam, Operation::Segment)?;
         let (w, h) = (frame.width_px(), frame.height_px());
         let bbox = sam_box_px(&request.box_px, w, h);
-        let body = json!({"image": self.wire_image(frame.rgb)?, "bbox": bbox});
+        let body = json!({"image": &*self.wire_image(frame.rgb)?, "bbox": bbox});
         let reply = client.post_json("", &body)?;
         let encoded = reply
             .body
@@ -426,6 +438,12 @@ impl Perception for ServedDetectors {
             .ok_or_else(|| malformed(client, "no string `cropped_mask`"))?;
         let mask = decode_sam_mask(encoded, w, h).map_err(|reason| malformed(client, reason))?;
         Ok(Segmentation { mask })
+    }
+
+    /// True: BLIP-2 ITM and GroundingDINO (or MobileSAM) are separate servers, each with its
+    /// own bound of requests in flight.
+    fn scores_beside_detection(&self) -> bool {
+        true
     }
 }
 

@@ -1,9 +1,12 @@
-//! Images on the wire: PNG/JPEG bytes, base64, data URLs, and the region marking
-//! drawn for the VLM.
+//! Images on the wire: PNG/JPEG bytes, base64, data URLs, the region marking drawn for the
+//! VLM, and [`EncodedImages`], which encodes a frame sent several times only once.
+
+use std::collections::VecDeque;
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use base64::engine::general_purpose::STANDARD as BASE64;
 use base64::Engine as _;
-use image::codecs::jpeg::JpegEncoder;
 use image::codecs::png::PngEncoder;
 use image::{ExtendedColorType, ImageEncoder};
 use sain_types::RgbImage;
@@ -12,6 +15,7 @@ use serde::{Deserialize, Serialize};
 use crate::ops::MarkedRegion;
 
 use super::error::HttpError;
+use super::jpeg::encode_rgb_jpeg;
 
 /// How an image is compressed for a request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -44,28 +48,47 @@ impl ImageEncoding {
 
 /// Compresses an RGB image.
 pub fn encode_rgb(image: &RgbImage, encoding: ImageEncoding) -> Result<Vec<u8>, HttpError> {
+    encode_in_order(image, encoding, false)
+}
+
+/// Compresses an RGB image, with red and blue exchanged when `swap_red_blue` is set (the
+/// bytes of [`encode_rgb`] of [`swap_red_blue`]`(image)`, without the copy for JPEG).
+pub fn encode_in_order(
+    image: &RgbImage,
+    encoding: ImageEncoding,
+    swap_red_blue: bool,
+) -> Result<Vec<u8>, HttpError> {
     if image.width_px() == 0 || image.height_px() == 0 {
         return Err(HttpError::Encode("image has no pixels".into()));
     }
-    let mut bytes = Vec::new();
-    let result = match encoding {
-        ImageEncoding::Png => PngEncoder::new(&mut bytes).write_image(
+    match encoding {
+        ImageEncoding::Jpeg { quality } => encode_rgb_jpeg(
             image.as_raw(),
             image.width_px(),
             image.height_px(),
-            ExtendedColorType::Rgb8,
+            quality,
+            swap_red_blue,
         ),
-        ImageEncoding::Jpeg { quality } => {
-            JpegEncoder::new_with_quality(&mut bytes, quality.clamp(1, 100)).write_image(
-                image.as_raw(),
-                image.width_px(),
-                image.height_px(),
-                ExtendedColorType::Rgb8,
-            )
+        ImageEncoding::Png => {
+            let swapped;
+            let image = if swap_red_blue {
+                swapped = self::swap_red_blue(image);
+                &swapped
+            } else {
+                image
+            };
+            let mut bytes = Vec::new();
+            PngEncoder::new(&mut bytes)
+                .write_image(
+                    image.as_raw(),
+                    image.width_px(),
+                    image.height_px(),
+                    ExtendedColorType::Rgb8,
+                )
+                .map_err(|e| HttpError::Encode(e.to_string()))?;
+            Ok(bytes)
         }
-    };
-    result.map_err(|e| HttpError::Encode(e.to_string()))?;
-    Ok(bytes)
+    }
 }
 
 /// Base64 (standard alphabet, padded) of the compressed image.
@@ -80,6 +103,143 @@ pub fn data_url(image: &RgbImage, encoding: ImageEncoding) -> Result<String, Htt
         encoding.mime(),
         encode_base64(image, encoding)?
     ))
+}
+
+/// Images encoded to base64 for the wire, kept so that a frame sent to several servers in
+/// one step (detection, segmentation, image-text score), or twice to one (a marked region
+/// verified, then described), is encoded once. Clones share the entries.
+///
+/// An entry is found by the pixels themselves, compared byte for byte, not by a frame id
+/// (ids restart with each episode, and the episodes of a parallel run share these entries),
+/// so a hit is always the same image. The least recently used entry is dropped when full.
+/// Two threads asking for the same new image wait for one encoding.
+#[derive(Clone)]
+pub struct EncodedImages {
+    capacity: usize,
+    entries: Arc<Mutex<VecDeque<Arc<EncodedImage>>>>,
+    encodings: Arc<AtomicU64>,
+}
+
+/// Counts only: the pixels and their encodings are too long to print.
+impl std::fmt::Debug for EncodedImages {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let kept = self.entries.lock().map_or(0, |entries| entries.len());
+        f.debug_struct("EncodedImages")
+            .field("capacity", &self.capacity)
+            .field("kept", &kept)
+            .field("encodings", &self.encodings())
+            .finish()
+    }
+}
+
+/// Entries kept by [`EncodedImages::default`]: a few frames for each of several parallel
+/// episodes.
+pub const ENCODED_IMAGES_KEPT: usize = 8;
+
+struct EncodedImage {
+    encoding: ImageEncoding,
+    swap_red_blue: bool,
+    width_px: u32,
+    height_px: u32,
+    pixels: Vec<u8>,
+    base64: OnceLock<Result<Arc<str>, HttpError>>,
+}
+
+impl EncodedImage {
+    fn holds(&self, image: &RgbImage, encoding: ImageEncoding, swap_red_blue: bool) -> bool {
+        self.encoding == encoding
+            && self.swap_red_blue == swap_red_blue
+            && self.width_px == image.width_px()
+            && self.height_px == image.height_px()
+            && self.pixels == image.as_raw()
+    }
+}
+
+impl Default for EncodedImages {
+    fn default() -> Self {
+        Self::new(ENCODED_IMAGES_KEPT)
+    }
+}
+
+impl EncodedImages {
+    /// A cache of at most `capacity` images (0 keeps none: every call encodes).
+    pub fn new(capacity: usize) -> Self {
+        Self {
+            capacity,
+            entries: Arc::new(Mutex::new(VecDeque::new())),
+            encodings: Arc::new(AtomicU64::new(0)),
+        }
+    }
+
+    /// The base64 of `image` encoded as [`encode_in_order`] encodes it, from the cache when
+    /// the same pixels were encoded the same way before.
+    pub fn base64(
+        &self,
+        image: &RgbImage,
+        encoding: ImageEncoding,
+        swap_red_blue: bool,
+    ) -> Result<Arc<str>, HttpError> {
+        let encode = || {
+            self.encodings.fetch_add(1, Ordering::Relaxed);
+            encode_in_order(image, encoding, swap_red_blue).map(|b| Arc::from(BASE64.encode(b)))
+        };
+        if self.capacity == 0 {
+            return encode();
+        }
+        let entry = {
+            let mut entries = self
+                .entries
+                .lock()
+                .unwrap_or_else(|poisoned| poisoned.into_inner());
+            match entries
+                .iter()
+                .position(|e| e.holds(image, encoding, swap_red_blue))
+            {
+                Some(i) => {
+                    // Moved to the back: the most recently used.
+                    let entry = entries.remove(i);
+                    if let Some(entry) = &entry {
+                        entries.push_back(Arc::clone(entry));
+                    }
+                    entry
+                }
+                None => {
+                    let entry = Arc::new(EncodedImage {
+                        encoding,
+                        swap_red_blue,
+                        width_px: image.width_px(),
+                        height_px: image.height_px(),
+                        pixels: image.as_raw().to_vec(),
+                        base64: OnceLock::new(),
+                    });
+                    if entries.len() >= self.capacity {
+                        entries.pop_front();
+                    }
+                    entries.push_back(Arc::clone(&entry));
+                    Some(entry)
+                }
+            }
+        };
+        // Encoded outside the lock: other images go on meanwhile.
+        match entry {
+            Some(entry) => entry.base64.get_or_init(encode).clone(),
+            None => encode(),
+        }
+    }
+
+    /// `data:` URL of `image` (see [`data_url`]), its encoding shared through the cache.
+    pub fn data_url(&self, image: &RgbImage, encoding: ImageEncoding) -> Result<String, HttpError> {
+        Ok(format!(
+            "data:{};base64,{}",
+            encoding.mime(),
+            self.base64(image, encoding, false)?
+        ))
+    }
+
+    /// Images encoded so far (each cache miss is one).
+    pub fn encodings(&self) -> u64 {
+        self.encodings.load(Ordering::Relaxed)
+    }
 }
 
 /// The image with red and blue swapped (RGB to BGR order).
@@ -121,23 +281,23 @@ pub fn mark_region(
     let reach = i64::from(thickness_px.max(1)) - 1;
     let mask = &region.mask;
     if mask.width_px() == w && mask.height_px() == h && !mask.is_empty() {
-        for v in 0..h {
-            for u in 0..w {
-                if !mask.get(u, v) {
-                    continue;
-                }
+        let (wu, hu) = (w as usize, h as usize);
+        let bits = mask.bits();
+        let set = |u: usize, v: usize| bits.get(v * wu + u).copied().unwrap_or(false);
+        for (v, row) in bits.chunks_exact(wu).enumerate() {
+            for (u, _) in row.iter().enumerate().filter(|(_, on)| **on) {
                 let on_edge = u == 0
                     || v == 0
-                    || u + 1 == w
-                    || v + 1 == h
-                    || !mask.get(u - 1, v)
-                    || !mask.get(u + 1, v)
-                    || !mask.get(u, v - 1)
-                    || !mask.get(u, v + 1);
+                    || u + 1 == wu
+                    || v + 1 == hu
+                    || !set(u - 1, v)
+                    || !set(u + 1, v)
+                    || !set(u, v - 1)
+                    || !set(u, v + 1);
                 if on_edge {
                     for dv in -reach..=reach {
                         for du in -reach..=reach {
-                            paint(&mut out, i64::from(u) + du, i64::from(v) + dv, colour);
+                            paint(&mut out, u as i64 + du, v as i64 + dv, colour);
                         }
                     }
                 }
@@ -197,6 +357,79 @@ mod tests {
     fn empty_image_is_an_encode_error() {
         assert!(matches!(
             encode_rgb(&RgbImage::new(0, 5), ImageEncoding::Png),
+            Err(HttpError::Encode(_))
+        ));
+    }
+
+    #[test]
+    fn a_frame_is_encoded_once_and_found_by_its_pixels() {
+        let images = EncodedImages::new(2);
+        let jpeg = ImageEncoding::Jpeg { quality: 90 };
+        let frame = gradient(16, 8);
+        let first = images.base64(&frame, jpeg, true).unwrap();
+        assert_eq!(images.base64(&frame.clone(), jpeg, true).unwrap(), first);
+        assert_eq!(images.encodings(), 1);
+        assert_eq!(
+            *first,
+            *encode_base64(&swap_red_blue(&frame), jpeg).unwrap(),
+            "the bytes of encoding the swapped image"
+        );
+        // Another channel order, encoding or image is another entry.
+        images.base64(&frame, jpeg, false).unwrap();
+        assert_eq!(images.encodings(), 2);
+        let mut changed = frame.clone();
+        for v in &mut changed.as_raw_mut()[..48] {
+            *v = 255 - *v;
+        }
+        assert_ne!(images.base64(&changed, jpeg, true).unwrap(), first);
+        assert_eq!(images.encodings(), 3);
+        // Two entries kept: the first frame (least recently used) was dropped.
+        images.base64(&frame, jpeg, true).unwrap();
+        assert_eq!(images.encodings(), 4);
+        assert_eq!(
+            images.data_url(&frame, ImageEncoding::Png).unwrap(),
+            data_url(&frame, ImageEncoding::Png).unwrap()
+        );
+    }
+
+    #[test]
+    fn threads_asking_for_one_new_frame_share_one_encoding() {
+        let images = EncodedImages::default();
+        let frame = gradient(64, 48);
+        let jpeg = ImageEncoding::Jpeg { quality: 90 };
+        let results: Vec<Arc<str>> = std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..4)
+                .map(|_| scope.spawn(|| images.base64(&frame, jpeg, false).unwrap()))
+                .collect();
+            handles.into_iter().map(|h| h.join().unwrap()).collect()
+        });
+        assert!(results.windows(2).all(|w| w[0] == w[1]));
+        assert_eq!(images.encodings(), 1);
+    }
+
+    #[test]
+    fn debug_output_shows_counts_not_pixels() {
+        let images = EncodedImages::new(3);
+        images
+            .base64(&gradient(64, 48), ImageEncoding::Png, false)
+            .unwrap();
+        let shown = format!("{images:?}");
+        assert_eq!(
+            shown,
+            "EncodedImages { capacity: 3, kept: 1, encodings: 1 }"
+        );
+    }
+
+    #[test]
+    fn no_capacity_encodes_every_time_and_errors_are_returned() {
+        let images = EncodedImages::new(0);
+        let frame = gradient(4, 4);
+        images.base64(&frame, ImageEncoding::Png, false).unwrap();
+        images.base64(&frame, ImageEncoding::Png, false).unwrap();
+        assert_eq!(images.encodings(), 2);
+        let empty = RgbImage::new(0, 3);
+        assert!(matches!(
+            EncodedImages::default().base64(&empty, ImageEncoding::Png, false),
             Err(HttpError::Encode(_))
         ));
     }

@@ -9,7 +9,9 @@
 //!   between vLLM, SGLang, Ollama and llama.cpp; [`openai_backend`]: the operations on it,
 //!   with the [`prompts`] of the paper; [`logprobs`]: the gate's three log-probabilities
 //!   from `top_logprobs`; [`json_extract`]: JSON answers out of model text;
-//!   [`image_encoding`]: PNG/JPEG, data URLs, and the marked region.
+//!   [`image_encoding`]: PNG/JPEG, data URLs, the marked region, and the encoded images kept
+//!   so that a frame sent several times in a step is encoded once; [`jpeg`]: the JPEG
+//!   encoder (the `image` crate's bytes, faster).
 //! - [`detectors`]: the VLFM wire format and [`detectors::ServedDetectors`].
 //! - [`config`]: one serde/TOML configuration for all of them.
 //! - [`tape`]: record every request and answer to a folder, and replay a run from it
@@ -28,6 +30,7 @@ pub mod config;
 pub mod detectors;
 pub mod error;
 pub mod image_encoding;
+pub mod jpeg;
 pub mod json_extract;
 pub mod logprobs;
 pub mod openai;

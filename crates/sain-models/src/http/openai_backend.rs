@@ -22,17 +22,22 @@ use crate::ops::*;
 use crate::types::{Attribute, Fact, FrameRef, TargetFacts};
 
 use super::error::HttpError;
-use super::image_encoding::mark_region;
+use super::image_encoding::{mark_region, EncodedImages};
 use super::json_extract::{parse_json_answer, strip_reasoning};
 use super::logprobs::{answer_logprobs, answer_position, generated_answer};
-use super::openai::{ChatMessage, ChatOptions, ChatOutcome, OpenAiClient, OpenAiConfig};
+use super::openai::{
+    ChatMessage, ChatOptions, ChatOutcome, ChatRole, ContentPart, OpenAiClient, OpenAiConfig,
+};
 use super::prompts;
 
-/// A [`Vlm`] and [`Language`] backend over an OpenAI-compatible server.
+/// A [`Vlm`] and [`Language`] backend over an OpenAI-compatible server. Clones share the
+/// client and the encoded images (a marked region verified and then described is encoded
+/// once).
 #[derive(Debug, Clone)]
 pub struct OpenAiBackend {
     client: OpenAiClient,
     meter: Option<Arc<CostMeter>>,
+    images: EncodedImages,
 }
 
 impl OpenAiBackend {
@@ -41,6 +46,7 @@ impl OpenAiBackend {
         Ok(Self {
             client: OpenAiClient::new(config)?,
             meter: None,
+            images: EncodedImages::default(),
         })
     }
 
@@ -115,11 +121,18 @@ impl OpenAiBackend {
             }
             None => frame.rgb,
         };
-        Ok(ChatMessage::user_with_images(
-            &[image],
-            text,
-            config.image_encoding,
-        )?)
+        Ok(ChatMessage {
+            role: ChatRole::User,
+            parts: vec![
+                ContentPart::ImageUrl(self.images.data_url(image, config.image_encoding)?),
+                ContentPart::Text(text),
+            ],
+        })
+    }
+
+    /// The images encoded so far and kept for reuse.
+    pub fn encoded_images(&self) -> &EncodedImages {
+        &self.images
     }
 }
 

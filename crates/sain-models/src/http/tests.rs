@@ -19,7 +19,7 @@ use crate::types::{Attribute, BinaryMask, FrameRef, PixelBox, TargetFacts};
 use super::backoff::BackoffConfig;
 use super::detectors::{DetectorServersConfig, ServedDetectors};
 use super::error::HttpError;
-use super::image_encoding::ImageEncoding;
+use super::image_encoding::{encode_base64, swap_red_blue, ImageEncoding};
 use super::openai::{JsonMode, OpenAiConfig};
 use super::openai_backend::OpenAiBackend;
 use super::test_server::{serve, Reply};
@@ -1079,4 +1079,91 @@ fn route_intents_are_read_from_the_models_reply_and_malformed_ones_are_typed_err
         .unwrap_err();
     assert!(matches!(error, ModelError::Unparseable { .. }), "{error:?}");
     assert!(error.to_string().contains("sideways"), "{error}");
+}
+
+#[test]
+fn a_frame_sent_to_the_three_detector_servers_is_encoded_once() {
+    let server = serve(3, |_, seen| match seen.path.as_str() {
+        "/gdino" => Reply::json(json!({"boxes": [], "logits": [], "phrases": []})),
+        "/mobile_sam" => Reply::json(json!({"cropped_mask": BASE64.encode(vec![0u8; 32 * 24])})),
+        _ => Reply::json(json!({"response": 0.2})),
+    });
+    let served = detectors(&server.url);
+    let frame_image = image();
+    let frame = FrameRef::new(&frame_image, 1);
+    served
+        .image_text_score(
+            frame,
+            &ImageTextScoreRequest {
+                text: "a chair".into(),
+            },
+        )
+        .unwrap();
+    served
+        .detect(frame, &DetectionRequest::phrase("chair"))
+        .unwrap();
+    let request = SegmentationRequest {
+        box_px: PixelBox::new(1.0, 1.0, 9.0, 9.0),
+    };
+    // A clone (another episode of the run) shares the encoding too.
+    served.clone().segment(frame, &request).unwrap();
+    assert_eq!(served.encoded_images().encodings(), 1);
+    let images: Vec<Value> = server
+        .received()
+        .iter()
+        .map(|r| r.json()["image"].clone())
+        .collect();
+    assert_eq!(images.len(), 3);
+    assert!(images.iter().all(|i| *i == images[0]));
+    let expected = encode_base64(
+        &swap_red_blue(&frame_image),
+        ImageEncoding::Jpeg { quality: 90 },
+    )
+    .unwrap();
+    assert_eq!(
+        images[0],
+        json!(expected),
+        "the bytes of one encoding per call"
+    );
+}
+
+#[test]
+fn a_marked_region_verified_then_described_is_encoded_once() {
+    let server = serve(2, |i, _| {
+        if i == 0 {
+            Reply::json(completion(
+                "Yes",
+                Some(top_logprobs(&[("Yes", 0.8), ("No", 0.1), ("I", 0.05)])),
+            ))
+        } else {
+            Reply::json(completion("A red chair.", None))
+        }
+    });
+    let vlm = openai(&server.url);
+    let frame_image = image();
+    let frame = FrameRef::new(&frame_image, 1);
+    vlm.verify_region(
+        frame,
+        &RegionVerificationRequest {
+            region: region(),
+            target: "chair".into(),
+        },
+    )
+    .unwrap();
+    vlm.describe_candidate(
+        frame,
+        &DescribeRequest {
+            region: region(),
+            category: "chair".into(),
+        },
+    )
+    .unwrap();
+    assert_eq!(vlm.encoded_images().encodings(), 1);
+    let urls: Vec<Value> = server
+        .received()
+        .iter()
+        .map(|r| r.json()["messages"][1]["content"][0]["image_url"]["url"].clone())
+        .collect();
+    assert_eq!(urls.len(), 2);
+    assert_eq!(urls[0], urls[1]);
 }

@@ -7,6 +7,9 @@
 //! give the same). A `Retry-After: <seconds>` header lengthens the wait before the next
 //! try, up to the backoff's maximum. Only successful (2xx, valid JSON) responses are cached.
 //!
+//! Connections are kept alive: a client and its clones share one `ureq` agent, whose pool
+//! keeps up to `max_concurrent_requests` idle connections to the server for the next requests.
+//!
 //! The API key never appears in `Debug` output, in errors or in logs; it is only written
 //! into the `Authorization: Bearer ...` header.
 //!
@@ -537,7 +540,14 @@ impl JsonClient {
             ));
         }
         let text = String::from_utf8(bytes)
-            .map(|text| self.redact(&text).into_owned())
+            .map(|text| {
+                // Copied only when a key was redacted.
+                let redacted = match self.redact(&text) {
+                    std::borrow::Cow::Owned(redacted) => Some(redacted),
+                    std::borrow::Cow::Borrowed(_) => None,
+                };
+                redacted.unwrap_or(text)
+            })
             .map_err(|e| {
                 let error = HttpError::MalformedResponse {
                     url: url.to_owned(),

@@ -97,4 +97,13 @@ pub trait Perception: Send + Sync {
         frame: FrameRef<'_>,
         request: &SegmentationRequest,
     ) -> Result<Segmentation, ModelError>;
+
+    /// Whether the agent should ask for a frame's image-text score on a thread of its own
+    /// while it runs detection and segmentation on the same frame: true for backends whose
+    /// calls wait on separate servers that can work at the same time (the served detectors).
+    /// The default, false, keeps every call of a step on the agent's thread, one after
+    /// another.
+    fn scores_beside_detection(&self) -> bool {
+        false
+    }
 }

@@ -39,6 +39,10 @@ impl<T: Perception + ?Sized> Perception for Arc<T> {
     ) -> Result<Segmentation, ModelError> {
         (**self).segment(frame, request)
     }
+
+    fn scores_beside_detection(&self) -> bool {
+        (**self).scores_beside_detection()
+    }
 }
 
 impl<T: Vlm + ?Sized> Vlm for Arc<T> {
