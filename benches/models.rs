@@ -36,7 +36,7 @@ fn target_facts(lang: &BuiltinLanguage) -> TargetFacts {
 #[divan::bench]
 fn language_answer_to_facts(bencher: divan::Bencher) {
     let lang = BuiltinLanguage::new();
-    assert_eq!(target_facts(&lang).values(Attribute::Colour).count(), 2);
+    assert_eq!(target_facts(&lang).values(Attribute::Colour).count(), 1);
     let request = AnswerToFactsRequest {
         answer: ANSWER.into(),
         question: None,
@@ -104,7 +104,7 @@ fn entropy_gate(bencher: divan::Bencher) {
 }
 
 /// A 8 m x 5 m kitchen with four chairs and a stool, seen from (1, 2.5) facing +x.
-fn perception_scene() -> (Arc<House>, CameraConfig, FrameTruth) {
+fn perception_scene() -> (Arc<House>, CameraConfig, FrameTruth, RgbImage) {
     let mut b = empty_room(8.0, 5.0);
     for (k, (x, y, category, colour)) in [
         (3.0, 1.5, Category::Chair, Colour::Red),
@@ -132,12 +132,12 @@ fn perception_scene() -> (Arc<House>, CameraConfig, FrameTruth) {
     let camera = CameraConfig::default();
     let pose = Pose2::new(DVec2::new(1.0, 2.5), 0.0);
     let frame = Renderer::new(&house, camera).unwrap().render(pose);
-    (house, camera, FrameTruth::new(1, &frame, pose))
+    (house, camera, FrameTruth::new(1, &frame, pose), frame.rgb)
 }
 
 #[divan::bench]
 fn perception_sim_publish_640x480(bencher: divan::Bencher) {
-    let (house, camera, truth) = perception_scene();
+    let (house, camera, truth, _) = perception_scene();
     let backend = SimPerception::new(house, camera, SimPerceptionConfig::default()).unwrap();
     backend.publish(truth.clone());
     assert!(backend.frame(1).unwrap().views.len() >= 3);
@@ -146,10 +146,9 @@ fn perception_sim_publish_640x480(bencher: divan::Bencher) {
 
 #[divan::bench]
 fn perception_sim_candidate_pipeline(bencher: divan::Bencher) {
-    let (house, camera, truth) = perception_scene();
+    let (house, camera, truth, image) = perception_scene();
     let backend = SimPerception::new(house, camera, SimPerceptionConfig::default()).unwrap();
     backend.publish(truth);
-    let image = RgbImage::new(640, 480);
     let frame = FrameRef::new(&image, 1);
     let run = || {
         let det = backend
@@ -190,4 +189,28 @@ fn perception_sim_candidate_pipeline(bencher: divan::Bencher) {
     };
     assert_eq!(run(), 2);
     bencher.bench_local(run);
+}
+
+/// What reading colour from pixels adds to one candidate description: the dominant colour of
+/// the red chair's mask (about 9,000 pixels at 640x480, subsampled) and its name.
+#[divan::bench]
+fn perception_sim_colour_from_pixels(bencher: divan::Bencher) {
+    use sain_perception_sim::colour::{name_of, read_region_colour};
+    let (_, _, truth, image) = perception_scene();
+    let ids = &truth.instance_ids;
+    let mut mask = BinaryMask::new(ids.width_px(), ids.height_px());
+    let (mut u0, mut v0, mut u1, mut v1) = (u32::MAX, u32::MAX, 0, 0);
+    for v in 0..ids.height_px() {
+        for u in 0..ids.width_px() {
+            if ids.get(u, v) == Some(1) {
+                mask.set(u, v, true);
+                (u0, v0, u1, v1) = (u0.min(u), v0.min(v), u1.max(u + 1), v1.max(v + 1));
+            }
+        }
+    }
+    let bounds = PixelBox::new(u0 as f32, v0 as f32, u1 as f32, v1 as f32);
+    let read = || read_region_colour(&image, &mask, &bounds, 1.35).map(|r| name_of(r.lab));
+    let name = read().unwrap();
+    assert!(name.contains("red"), "{name}");
+    bencher.bench_local(|| black_box(read()));
 }

@@ -6,10 +6,12 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use sain_models::builtin::lexicon::Lexicon;
 use sain_models::*;
 use sain_sim::House;
-use sain_types::CameraConfig;
+use sain_types::{CameraConfig, RgbImage};
 
 use crate::config::{ConfigError, SimPerceptionConfig};
-use crate::describe::{describe_text, judge, perceive, PerceivedObject, NOTHING_MARKED};
+use crate::describe::{
+    describe_text, judge, perceive, PerceivedObject, RegionPixels, NOTHING_MARKED,
+};
 use crate::detect::{detect, phrase_category};
 use crate::frame_truth::{analyse, AnalysedFrame, FrameTruth};
 use crate::scene::{image_text_score, label_room};
@@ -144,18 +146,21 @@ impl SimPerception {
     /// category; for measuring the description's content without parsing its text.
     pub fn perceive_region(
         &self,
-        frame_id: u64,
+        frame: FrameRef<'_>,
         region: &MarkedRegion,
         queried: &str,
     ) -> Result<Option<PerceivedObject>, ModelError> {
-        let f = self.frame(frame_id)?;
+        let f = self.checked(frame)?;
         Self::check_mask(&f, &region.mask)?;
-        Ok(self.perceive_in(&f, region, queried).map(|(p, _)| p))
+        Ok(self
+            .perceive_in(&f, frame.rgb, region, queried)
+            .map(|(p, _)| p))
     }
 
     fn perceive_in(
         &self,
         f: &AnalysedFrame,
+        rgb: &RgbImage,
         region: &MarkedRegion,
         queried: &str,
     ) -> Option<(PerceivedObject, rand_chacha::ChaCha8Rng)> {
@@ -170,6 +175,7 @@ impl SimPerception {
         let perceived = perceive(
             &self.config,
             f,
+            RegionPixels { rgb, region },
             object,
             view,
             phrase_category(&self.lexicon, queried),
@@ -180,8 +186,14 @@ impl SimPerception {
     }
 
     /// The description of a marked region (the background text when it marks no object).
-    fn describe_region(&self, f: &AnalysedFrame, region: &MarkedRegion, queried: &str) -> String {
-        match self.perceive_in(f, region, queried) {
+    fn describe_region(
+        &self,
+        f: &AnalysedFrame,
+        rgb: &RgbImage,
+        region: &MarkedRegion,
+        queried: &str,
+    ) -> String {
+        match self.perceive_in(f, rgb, region, queried) {
             Some((perceived, mut rng)) => describe_text(&perceived, &mut rng),
             None => NOTHING_MARKED.to_string(),
         }
@@ -266,7 +278,7 @@ impl Vlm for SimPerception {
         let f = self.checked(frame)?;
         Self::check_mask(&f, &request.region.mask)?;
         Ok(CandidateDescription {
-            text: self.describe_region(&f, &request.region, &request.category),
+            text: self.describe_region(&f, frame.rgb, &request.region, &request.category),
         })
     }
 
@@ -298,6 +310,10 @@ impl Vlm for SimPerception {
         let (verdict, reason) = judge(
             &self.config,
             &f,
+            RegionPixels {
+                rgb: frame.rgb,
+                region: &request.region,
+            },
             object,
             view,
             target,
@@ -311,7 +327,7 @@ impl Vlm for SimPerception {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::frame_truth::tests::{scene, small_camera, truth_at};
+    use crate::frame_truth::tests::{scene, shot_at, small_camera, truth_at};
     use sain_models::verification::{verify_candidate, CandidateLabel};
     use sain_types::RgbImage;
 
@@ -344,8 +360,8 @@ mod tests {
     #[test]
     fn detect_segment_verify_describe_end_to_end() {
         let b = backend(SimPerceptionConfig::oracle_like());
-        let img = RgbImage::new(160, 120);
-        b.publish(truth_at(&scene(), 0.5, 0.0, 1));
+        let (truth, img) = shot_at(&scene(), 0.5, 0.0, 1);
+        b.publish(truth);
         let frame = FrameRef::new(&img, 1);
         let det = b.detect(frame, &DetectionRequest::phrase("chair")).unwrap();
         let first = det.detections.first().unwrap();

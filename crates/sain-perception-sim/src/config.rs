@@ -289,31 +289,48 @@ impl Default for VqaConfig {
 
 /// Noise of candidate descriptions.
 ///
-/// Attribute `a` is wrong with probability `error_near[a] + (error_far - error_near[a]) * (1 -
-/// evidence)` (a wrong value is drawn from the attribute's near confusions: navy for black,
-/// leather for fabric, square for rectangular, ...), else hedged ("possibly red") with
-/// probability `hedge_max * (1 - evidence)`, else stated. Attributes are left out with
-/// probability `omit_near[a] + omit_max * (1 - evidence)`. The room is the backend's own
-/// guess from the objects in view ([`crate::room_cues`]); placement and neighbours are read
-/// from the frame: objects whose boxes lie within `nearby_gap_frac` of the image width of the
-/// candidate and within `nearby_depth_m` in depth.
+/// The colour is read from the pixels of the marked region ([`crate::colour`]): their dominant
+/// colour times `colour_constancy_gain`, moved by a lasting per-object misjudgement (uniform
+/// within `colour_bias_lab` on L*, a*, b*) and a per-view jitter (`colour_view_jitter_lab`),
+/// named by the backend's nearest colour name. Shape, size and texture are lasting per-object
+/// beliefs: wrong with `*_error_near` (a near confusion: square for rectangular), the same in
+/// every view. Each view states a uniform guess instead with probability
+/// `error_far * (1 - evidence)^2` (chance at no evidence), hedges ("possibly red") with
+/// `hedge_max * (1 - evidence)`, and leaves attributes out with `omit_near[a] + omit_max *
+/// (1 - evidence)`. The renderer shows a material only as wood grain: any other material is a
+/// hedged guess from the category, left out with `material_unseen_omit`. The room is the
+/// backend's own guess from the objects in view ([`crate::room_cues`]); placement and
+/// neighbours are read from the frame: objects whose boxes lie within `nearby_gap_frac` of the
+/// image width of the candidate and within `nearby_depth_m` in depth.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DescriptionConfig {
-    /// Colour error at full evidence. Chosen (H-POPE: attributes are hallucinated more often
-    /// than objects); lighting and white balance make near colours the most common mistake.
-    pub colour_error_near: f64,
-    /// Material error at full evidence. Chosen: material is the hardest visual attribute
-    /// (wood-look laminate, faux leather, fabric vs leather).
+    /// Lasting per-object colour misjudgement, CIELAB units (uniform within plus or minus this
+    /// on each of L*, a*, b*). Chosen: a model's white balance and shade naming err the same
+    /// way each time it sees one object; about a just-distinguishable shade step.
+    pub colour_bias_lab: f64,
+    /// Per-view colour jitter, CIELAB units. Chosen: small next to the lasting bias.
+    pub colour_view_jitter_lab: f64,
+    /// Factor on the dominant pixel colour before naming (the model's learned correction for
+    /// indoor light). Chosen: the renderer's lit side faces at a few metres are about 0.6-0.9
+    /// of their paint; 1.35 brings a typical side face back near its paint.
+    pub colour_constancy_gain: f64,
+    /// Chance that a wrong material is the object's lasting belief where the frame shows it
+    /// (wood grain). Chosen: material is the hardest visual attribute.
     pub material_error_near: f64,
-    /// Shape error at full evidence. Chosen: rectangular vs square vs tall depends on view.
+    /// Chance of leaving out a material the frame does not show (anything but wood grain);
+    /// else it is a hedged guess from the category. Chosen.
+    pub material_unseen_omit: f64,
+    /// Chance that the object's lasting shape belief is wrong. Chosen: rectangular vs square
+    /// vs tall depends on view.
     pub shape_error_near: f64,
-    /// Size error at full evidence. Chosen: size classes need a reference a single view
-    /// rarely gives.
+    /// Chance that the object's lasting size belief is wrong. Chosen: size classes need a
+    /// reference a single view rarely gives.
     pub size_error_near: f64,
-    /// Texture error at full evidence. Chosen.
+    /// Chance that the object's lasting texture belief is wrong. Chosen.
     pub texture_error_near: f64,
-    /// Attribute error probability at zero evidence (all attributes).
+    /// Chance at zero evidence that a view states a uniform guess instead of the belief
+    /// (times `(1 - evidence)^2` in between; 1 is chance at no evidence).
     pub error_far: f64,
     /// Hedging probability at zero evidence.
     pub hedge_max: f64,
@@ -345,12 +362,15 @@ pub struct DescriptionConfig {
 impl Default for DescriptionConfig {
     fn default() -> Self {
         Self {
-            colour_error_near: 0.1,
+            colour_bias_lab: 5.0,
+            colour_view_jitter_lab: 2.0,
+            colour_constancy_gain: 1.35,
             material_error_near: 0.18,
+            material_unseen_omit: 0.5,
             shape_error_near: 0.12,
             size_error_near: 0.15,
             texture_error_near: 0.12,
-            error_far: 0.4,
+            error_far: 1.0,
             hedge_max: 0.35,
             omit_minor_near: 0.15,
             omit_major_near: 0.05,
@@ -531,7 +551,8 @@ impl SimPerceptionConfig {
         c.vqa.look_alike_yes_bias = 0.0;
         c.vqa.absent_yes_bias = 0.0;
         let d = &mut c.description;
-        d.colour_error_near = 0.0;
+        d.colour_bias_lab = 0.0;
+        d.colour_view_jitter_lab = 0.0;
         d.material_error_near = 0.0;
         d.shape_error_near = 0.0;
         d.size_error_near = 0.0;
@@ -638,8 +659,14 @@ impl SimPerceptionConfig {
         non_negative("vqa.logit_noise_sd", q.logit_noise_sd)?;
         unit("vqa.min_mask_share", q.min_mask_share)?;
         let s = &self.description;
-        unit("description.colour_error_near", s.colour_error_near)?;
+        non_negative("description.colour_bias_lab", s.colour_bias_lab)?;
+        non_negative(
+            "description.colour_view_jitter_lab",
+            s.colour_view_jitter_lab,
+        )?;
+        non_negative("description.colour_constancy_gain", s.colour_constancy_gain)?;
         unit("description.material_error_near", s.material_error_near)?;
+        unit("description.material_unseen_omit", s.material_unseen_omit)?;
         unit("description.shape_error_near", s.shape_error_near)?;
         unit("description.size_error_near", s.size_error_near)?;
         unit("description.texture_error_near", s.texture_error_near)?;

@@ -5,8 +5,12 @@
 
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
+use sain_models::MarkedRegion;
 use sain_models::{Attribute, JudgeVerdict, TargetFacts};
-use sain_sim::{Category, Colour, Material, Object, RoomType, Shape, SizeClass, Texture};
+use sain_sim::{Category, Material, Object, RoomType, Shape, SizeClass, Texture};
+use sain_types::{LabColour, RgbImage};
+
+use crate::colour::read_region_colour;
 
 use crate::config::{DescriptionConfig, JudgeConfig, SimPerceptionConfig};
 use crate::frame_truth::{AnalysedFrame, ObjectView};
@@ -38,8 +42,8 @@ impl<T> Perceived<T> {
 pub struct PerceivedObject {
     /// The category it names.
     pub category: Category,
-    /// Colour.
-    pub colour: Perceived<Colour>,
+    /// Colour, in this backend's colour names ([`crate::colour`]).
+    pub colour: Perceived<&'static str>,
     /// Material.
     pub material: Perceived<Material>,
     /// Shape.
@@ -54,30 +58,6 @@ pub struct PerceivedObject {
     pub placement: Perceived<String>,
     /// Neighbour categories.
     pub nearby: Vec<Category>,
-}
-
-/// A colour a model plausibly reports instead of `c` (lighting, white balance, shade names).
-pub fn colour_confusion(c: Colour) -> &'static [Colour] {
-    use Colour::*;
-    #[allow(unreachable_patterns)]
-    match c {
-        White => &[Beige, Grey, Silver],
-        Black => &[Navy, DarkBrown, Grey],
-        Grey => &[Silver, White, Black],
-        Brown => &[DarkBrown, Beige, Orange],
-        DarkBrown => &[Brown, Black],
-        Beige => &[White, Brown, Yellow],
-        Red => &[Orange, Pink, DarkBrown],
-        Blue => &[Navy, Purple, Grey],
-        Navy => &[Blue, Black],
-        Green => &[Grey, Blue, Yellow],
-        Yellow => &[Beige, Orange],
-        Orange => &[Red, Yellow, Brown],
-        Pink => &[Red, Purple, Beige],
-        Purple => &[Blue, Pink, Navy],
-        Silver => &[Grey, White],
-        _ => &[],
-    }
 }
 
 /// A material a model plausibly reports instead of `m` (look-alike surfaces).
@@ -138,37 +118,88 @@ pub fn texture_confusion(t: Texture) -> &'static [Texture] {
     }
 }
 
-/// Draws one attribute: left out with `p_omit`, wrong with `p_error` (from `confusions`, or
-/// any other value), else right; a stated value is hedged with `p_hedge`.
-fn draw<T: Copy + PartialEq>(
-    rng: &mut ChaCha8Rng,
+/// A model's lasting belief about one attribute of one object: the truth, or with
+/// `p_wrong` a look-alike value (from `confusions`, or any other) that it keeps seeing every
+/// time. Drawn from the object's own stream, so every frame of the object shares it.
+fn belief<T: Copy + PartialEq>(
+    object_rng: &mut ChaCha8Rng,
     truth: T,
     all: &[T],
     confusions: &[T],
-    p_error: f64,
+    p_wrong: f64,
+) -> T {
+    if !chance(object_rng, p_wrong) {
+        return truth;
+    }
+    let pool: Vec<T> = if confusions.is_empty() {
+        all.iter().copied().filter(|x| *x != truth).collect()
+    } else {
+        confusions.to_vec()
+    };
+    pool.get(object_rng.random_range(0..pool.len().max(1)))
+        .copied()
+        .unwrap_or(truth)
+}
+
+/// One view of an attribute: left out with `p_omit`; else a guess among all values with
+/// `p_guess` (the view shows too little), or the object's lasting `belief`; hedged with
+/// `p_hedge`.
+fn view_of<T: Copy>(
+    rng: &mut ChaCha8Rng,
+    belief: T,
+    all: &[T],
+    p_guess: f64,
     p_hedge: f64,
     p_omit: f64,
 ) -> Perceived<T> {
     if chance(rng, p_omit) {
         return Perceived::Omitted;
     }
-    let value = if chance(rng, p_error) {
-        let pool: Vec<T> = if confusions.is_empty() {
-            all.iter().copied().filter(|x| *x != truth).collect()
-        } else {
-            confusions.to_vec()
-        };
-        pool.get(rng.random_range(0..pool.len().max(1)))
+    let value = if chance(rng, p_guess) {
+        all.get(rng.random_range(0..all.len().max(1)))
             .copied()
-            .unwrap_or(truth)
+            .unwrap_or(belief)
     } else {
-        truth
+        belief
     };
     if chance(rng, p_hedge) {
         Perceived::Hedged(value)
     } else {
         Perceived::Stated(value)
     }
+}
+
+/// The material this backend expects of a category when the frame does not show it (its own
+/// commonsense, not the object's annotation).
+pub fn usual_material(category: Category) -> Material {
+    use Category::*;
+    match category {
+        Armchair | Sofa | Bed => Material::Fabric,
+        Toilet | Sink | Bathtub | Plant => Material::Ceramic,
+        Refrigerator | Oven | WashingMachine | Lamp => Material::Metal,
+        Tv => Material::Plastic,
+        Mirror => Material::Glass,
+        _ => Material::Wood,
+    }
+}
+
+/// The pixels a description looks at: the image passed in and the marked region.
+#[derive(Debug, Clone, Copy)]
+pub struct RegionPixels<'a> {
+    /// The colour image of the frame.
+    pub rgb: &'a RgbImage,
+    /// The marked region (box and mask).
+    pub region: &'a MarkedRegion,
+}
+
+/// Which attribute an object-level belief is about (keys the object's stream).
+#[derive(Debug, Clone, Copy)]
+enum BeliefKey {
+    Colour = 1,
+    Material,
+    Shape,
+    Size,
+    Texture,
 }
 
 /// Image-space gap between two boxes, pixels (0 when they overlap).
@@ -247,13 +278,67 @@ pub fn seen_placement(
     }
 }
 
-/// Perceives an object in a frame: category (a look-alike of `queried` may be named instead),
-/// visual attributes from its annotation with evidence-dependent near-value mistakes, the room
-/// guessed from the objects in view, placement and neighbours from the frame. With
-/// `allow_hedge = false` hedges become plain statements (a model forced to commit).
+/// The colour of the marked region as this backend names it: the region's dominant pixel
+/// colour, moved by the object's lasting misjudgement (from `object_rng`) and a per-view
+/// jitter, named by the nearest of the backend's names; a guess among all names with
+/// `p_guess`; left out when the region shows too few pixels.
+fn perceive_colour(
+    config: &SimPerceptionConfig,
+    pixels: RegionPixels<'_>,
+    mut object_rng: ChaCha8Rng,
+    p_guess: f64,
+    p_hedge: f64,
+    rng: &mut ChaCha8Rng,
+) -> Perceived<&'static str> {
+    let d = &config.description;
+    let region = pixels.region;
+    let Some(reading) = read_region_colour(
+        pixels.rgb,
+        &region.mask,
+        &region.box_px,
+        d.colour_constancy_gain,
+    ) else {
+        return Perceived::Omitted;
+    };
+    let offset = |rng: &mut ChaCha8Rng, size: f64| {
+        if size > 0.0 {
+            rng.random_range(-size..=size) as f32
+        } else {
+            0.0
+        }
+    };
+    let bias = [0; 3].map(|_: i32| offset(&mut object_rng, d.colour_bias_lab));
+    let jitter = [0; 3].map(|_: i32| offset(rng, d.colour_view_jitter_lab));
+    let seen = LabColour {
+        l: (reading.lab.l + bias[0] + jitter[0]).clamp(0.0, 100.0),
+        a: reading.lab.a + bias[1] + jitter[1],
+        b: reading.lab.b + bias[2] + jitter[2],
+    };
+    let name = if chance(rng, p_guess) {
+        crate::colour::name_at(rng.random_range(0..crate::colour::name_count()))
+    } else {
+        crate::colour::name_of(seen)
+    };
+    if chance(rng, p_hedge) {
+        Perceived::Hedged(name)
+    } else {
+        Perceived::Stated(name)
+    }
+}
+
+/// Perceives an object in a frame: category (a look-alike of `queried` may be named instead);
+/// the colour read from the pixels of the marked region and named by this backend
+/// ([`crate::colour`]), with a lasting per-object misjudgement and a per-view jitter; shape,
+/// size and texture as lasting per-object beliefs (mostly right) seen through per-view
+/// guesses that grow as the evidence falls, to chance at none; the material only as a hedged
+/// guess from the category unless the frame shows wood grain; the room guessed from the
+/// objects in view; placement and neighbours from the frame. With `allow_hedge = false`
+/// hedges become plain statements (a model forced to commit).
+#[allow(clippy::too_many_arguments)]
 pub fn perceive(
     config: &SimPerceptionConfig,
     frame: &AnalysedFrame,
+    pixels: RegionPixels<'_>,
     object: &Object,
     view: &ObjectView,
     queried: Option<Category>,
@@ -262,11 +347,20 @@ pub fn perceive(
 ) -> PerceivedObject {
     let d: &DescriptionConfig = &config.description;
     let miss = (1.0 - view.evidence).clamp(0.0, 1.0);
-    let p_error = |near: f64| near + (d.error_far - near).max(0.0) * miss;
+    let p_guess = (d.error_far * miss * miss).clamp(0.0, 1.0);
     let p_hedge = if allow_hedge { d.hedge_max * miss } else { 0.0 };
     let omit_minor = (d.omit_minor_near + d.omit_max * miss).min(1.0);
     let omit_major = (d.omit_major_near + 0.5 * d.omit_max * miss).min(1.0);
     let a = &object.annotation;
+    let object_stream = |key: BeliefKey| {
+        stream(
+            config.seed,
+            0,
+            Stream::ObjectBelief,
+            u64::from(view.id.0),
+            key as u64,
+        )
+    };
     let category = match queried {
         Some(q) if q != a.category => {
             let r = config.look_alike_rate(a.category, q);
@@ -278,48 +372,71 @@ pub fn perceive(
         }
         _ => a.category,
     };
-    let colour = draw(
-        rng,
-        a.colour,
-        Colour::ALL,
-        colour_confusion(a.colour),
-        p_error(d.colour_error_near),
+    let colour = perceive_colour(
+        config,
+        pixels,
+        object_stream(BeliefKey::Colour),
+        p_guess,
         p_hedge,
-        0.0,
-    );
-    let material = draw(
         rng,
-        a.material,
-        Material::ALL,
-        material_confusion(a.material),
-        p_error(d.material_error_near),
-        p_hedge,
-        omit_major,
     );
-    let shape = draw(
+    // Material: wood grain shows wood; any other material the renderer does not show, so it
+    // is a hedged guess from the category, or left out.
+    let material = if a.texture == Texture::WoodGrain && !chance(rng, p_guess) {
+        let held = belief(
+            &mut object_stream(BeliefKey::Material),
+            a.material,
+            Material::ALL,
+            material_confusion(a.material),
+            d.material_error_near,
+        );
+        view_of(rng, held, Material::ALL, 0.0, p_hedge, omit_major)
+    } else if chance(rng, d.material_unseen_omit) {
+        Perceived::Omitted
+    } else if allow_hedge {
+        Perceived::Hedged(usual_material(category))
+    } else {
+        Perceived::Stated(usual_material(category))
+    };
+    let shape = view_of(
         rng,
-        a.shape,
+        belief(
+            &mut object_stream(BeliefKey::Shape),
+            a.shape,
+            Shape::ALL,
+            shape_confusion(a.shape),
+            d.shape_error_near,
+        ),
         Shape::ALL,
-        shape_confusion(a.shape),
-        p_error(d.shape_error_near),
+        p_guess,
         p_hedge,
         omit_major,
     );
-    let size = draw(
+    let size = view_of(
         rng,
-        a.size,
+        belief(
+            &mut object_stream(BeliefKey::Size),
+            a.size,
+            SizeClass::ALL,
+            size_confusion(a.size),
+            d.size_error_near,
+        ),
         SizeClass::ALL,
-        size_confusion(a.size),
-        p_error(d.size_error_near),
+        p_guess,
         p_hedge,
         omit_minor,
     );
-    let texture = draw(
+    let texture = view_of(
         rng,
-        a.texture,
+        belief(
+            &mut object_stream(BeliefKey::Texture),
+            a.texture,
+            Texture::ALL,
+            texture_confusion(a.texture),
+            d.texture_error_near,
+        ),
         Texture::ALL,
-        texture_confusion(a.texture),
-        p_error(d.texture_error_near),
+        p_guess,
         p_hedge,
         omit_minor,
     );
@@ -407,10 +524,10 @@ pub fn describe_text(p: &PerceivedObject, rng: &mut ChaCha8Rng) -> String {
         lead.push(s);
     }
     match p.colour {
-        Perceived::Stated(c) => lead.push(c.name()),
+        Perceived::Stated(c) => lead.push(c),
         Perceived::Hedged(c) => {
             let h = hedge(rng);
-            sentences.push(format!("Its colour is {h} {}", c.name()));
+            sentences.push(format!("Its colour is {h} {c}"));
         }
         Perceived::Omitted => {}
     }
@@ -514,13 +631,39 @@ fn check_value<T: Copy + PartialEq>(
     }
 }
 
+/// Largest CIEDE2000 difference at which the judge takes a seen colour for the stated one (it
+/// counts near colours as matches).
+pub const JUDGE_SAME_COLOUR_DELTA_E: f32 = 20.0;
+
+/// The judge's check of a colour fact: the seen colour name against the stated colour phrase
+/// (read as a colour by the language backend's colour words), by their CIEDE2000 difference.
+fn check_colour(seen: &Perceived<&'static str>, value: &str, negated: bool) -> FactCheck {
+    let (Perceived::Stated(name) | Perceived::Hedged(name)) = seen else {
+        return FactCheck::Skipped;
+    };
+    let (Some(seen), Some(wanted)) = (
+        crate::colour::colour_of_name(name),
+        sain_models::builtin::colour_terms::lab_of(value),
+    ) else {
+        return FactCheck::Skipped;
+    };
+    let same = seen.delta_e_2000(wanted) <= JUDGE_SAME_COLOUR_DELTA_E;
+    if same != negated {
+        FactCheck::Match
+    } else {
+        FactCheck::Mismatch
+    }
+}
+
 /// The direct judgment of the `no-similarity-verifier` ablation: an independent model that
 /// looks once, from a coarser view, at the marked object and answers whether it is the target
 /// (see [`JudgeConfig`]). It does not use the similarity scorer: it checks the target facts it
 /// attends to against what it saw, counts near colours as matches, and leans to "yes".
+#[allow(clippy::too_many_arguments)]
 pub fn judge(
     config: &SimPerceptionConfig,
     frame: &AnalysedFrame,
+    pixels: RegionPixels<'_>,
     object: &Object,
     view: &ObjectView,
     target: Option<Category>,
@@ -530,7 +673,7 @@ pub fn judge(
     let j: &JudgeConfig = &config.judge;
     let mut coarse = view.clone();
     coarse.evidence = (view.evidence * j.view_evidence_scale).clamp(0.0, 1.0);
-    let seen = perceive(config, frame, object, &coarse, target, false, rng);
+    let seen = perceive(config, frame, pixels, object, &coarse, target, false, rng);
     let description = describe_text(&seen, rng);
     if let Some(t) = target.filter(|t| *t != seen.category) {
         let look_alike = config.look_alike_rate(seen.category, t) > 0.0;
@@ -549,13 +692,7 @@ pub fn judge(
         let v = fact.value.as_str();
         let n = fact.negated;
         let check = match fact.attribute {
-            Attribute::Colour => check_value(
-                &seen.colour,
-                Colour::from_name,
-                |a, b| colour_confusion(b).contains(&a),
-                v,
-                n,
-            ),
+            Attribute::Colour => check_colour(&seen.colour, v, n),
             Attribute::Material => {
                 check_value(&seen.material, Material::from_name, |_, _| false, v, n)
             }
@@ -596,7 +733,7 @@ pub fn judge(
 mod tests {
     use super::*;
     use crate::frame_truth::analyse;
-    use crate::frame_truth::tests::{scene, small_camera, truth_at};
+    use crate::frame_truth::tests::{object_region, scene, shot_at, small_camera};
     use crate::seeding::{stream, Stream};
     use sain_models::{AnswerToFactsRequest, BuiltinLanguage, Language};
     use sain_sim::ObjectId;
@@ -605,84 +742,122 @@ mod tests {
         evidence_override: Option<f64>,
         seed: u64,
         config: &SimPerceptionConfig,
-    ) -> (String, Colour) {
+    ) -> String {
         let house = scene();
-        let f = analyse(
-            truth_at(&house, 0.5, 0.0, 1),
-            &house,
-            &small_camera(),
-            &config.visibility,
-        );
+        let (truth, rgb) = shot_at(&house, 0.5, 0.0, 1);
+        let f = analyse(truth, &house, &small_camera(), &config.visibility);
         let mut view = f.view(ObjectId(1)).unwrap().clone();
         if let Some(e) = evidence_override {
             view.evidence = e;
         }
+        let region = object_region(&f, ObjectId(1));
         let object = house.object(ObjectId(1)).unwrap();
         let mut rng = stream(seed, 1, Stream::Describe, 1, 0);
         let p = perceive(
             config,
             &f,
+            RegionPixels {
+                rgb: &rgb,
+                region: &region,
+            },
             object,
             &view,
             Some(Category::Chair),
             true,
             &mut rng,
         );
-        (describe_text(&p, &mut rng), object.annotation.colour)
+        describe_text(&p, &mut rng)
     }
 
-    #[test]
-    fn clean_description_parses_back_to_the_annotation() {
-        let (text, _) = description(None, 0, &SimPerceptionConfig::oracle_like());
-        let lang = BuiltinLanguage::new();
-        let facts = lang
+    fn facts_of(text: &str) -> sain_models::TargetFacts {
+        BuiltinLanguage::new()
             .answer_to_facts(&AnswerToFactsRequest {
-                answer: text.clone(),
+                answer: text.to_string(),
                 question: None,
                 category: Some("chair".into()),
             })
-            .unwrap();
-        assert_eq!(
-            facts.values(Attribute::Colour).collect::<Vec<_>>(),
-            vec!["red"],
-            "{text}"
-        );
-        assert_eq!(
-            facts.values(Attribute::Material).collect::<Vec<_>>(),
-            vec!["wood"],
-            "{text}"
-        );
+            .unwrap()
+    }
+
+    /// How close the stated colour is to red (the chair's paint), 0 when none is stated.
+    fn redness(text: &str) -> f32 {
+        facts_of(text)
+            .values(Attribute::Colour)
+            .map(|c| sain_models::builtin::similarity::value_closeness(Attribute::Colour, c, "red"))
+            .fold(0.0, f32::max)
+    }
+
+    #[test]
+    fn clean_description_reads_the_pixels_and_does_not_claim_an_unseen_material() {
+        let text = description(None, 0, &SimPerceptionConfig::oracle_like());
+        assert!(redness(&text) > 0.5, "{text}");
+        let facts = facts_of(&text);
         assert_eq!(
             facts.values(Attribute::Shape).collect::<Vec<_>>(),
             vec!["rectangular"],
             "{text}"
         );
+        // A smooth box shows no material: it is at most a hedged guess, never stated plainly.
+        assert_eq!(facts.values(Attribute::Material).count(), 0, "{text}");
     }
 
     #[test]
     fn low_evidence_makes_more_colour_mistakes() {
         let cfg = SimPerceptionConfig::default();
-        let lang = BuiltinLanguage::new();
         let wrong_rate = |e: f64| {
-            let mut wrong = 0;
-            for seed in 0..200 {
-                let (text, truth) = description(Some(e), seed, &cfg);
-                let f = lang
-                    .answer_to_facts(&AnswerToFactsRequest {
-                        answer: text,
-                        question: None,
-                        category: Some("chair".into()),
-                    })
-                    .unwrap();
-                if f.values(Attribute::Colour).all(|c| c != truth.name()) {
-                    wrong += 1;
-                }
-            }
-            wrong
+            (0..200)
+                .filter(|&seed| redness(&description(Some(e), seed, &cfg)) < 0.5)
+                .count()
         };
         let near = wrong_rate(1.0);
         let far = wrong_rate(0.1);
         assert!(near < 25, "near {near}/200");
         assert!(far > near + 20, "far {far} near {near}");
+    }
+
+    #[test]
+    fn accuracy_falls_to_chance_with_the_evidence() {
+        let cfg = SimPerceptionConfig::default();
+        let right = |e: f64| {
+            (0..300)
+                .filter(|&seed| redness(&description(Some(e), seed, &cfg)) >= 0.5)
+                .count() as f64
+                / 300.0
+        };
+        let rates: Vec<f64> = [1.0, 0.6, 0.3, 0.0].into_iter().map(right).collect();
+        assert!(rates.windows(2).all(|w| w[0] > w[1]), "{rates:?}");
+        // At no evidence the colour is a guess among the backend's names: a few of them are
+        // reds.
+        let reds = crate::colour::colour_names()
+            .filter(|n| {
+                sain_models::builtin::similarity::value_closeness(Attribute::Colour, n, "red")
+                    >= 0.5
+            })
+            .count() as f64;
+        let chance = reds / crate::colour::name_count() as f64;
+        assert!(rates[3] < chance + 0.1, "{rates:?}, chance {chance:.3}");
+    }
+
+    #[test]
+    fn a_model_keeps_its_mistakes_about_one_object() {
+        let mut cfg = SimPerceptionConfig::oracle_like();
+        cfg.description.shape_error_near = 0.5;
+        let shape = |model_seed: u64, frame_seed: u64| {
+            let mut c = cfg.clone();
+            c.seed = model_seed;
+            let text = description(None, frame_seed, &c);
+            facts_of(&text)
+                .values(Attribute::Shape)
+                .map(str::to_string)
+                .collect::<Vec<_>>()
+        };
+        // One model: the same shape in every view. Other models: some see another shape.
+        for model in 0..6u64 {
+            let first = shape(model, 0);
+            assert!((1..8).all(|f| shape(model, f) == first), "model {model}");
+        }
+        let shapes: std::collections::BTreeSet<Vec<String>> =
+            (0..12).map(|m| shape(m, 0)).collect();
+        assert!(shapes.len() > 1, "{shapes:?}");
     }
 }

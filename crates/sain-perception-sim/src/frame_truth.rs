@@ -287,6 +287,38 @@ pub(crate) mod tests {
         FrameTruth::new(frame_id, &renderer.render(pose), pose)
     }
 
+    /// The frame seen from `(x_m, 2)` with heading `yaw_rad`, with its colour image.
+    pub(crate) fn shot_at(
+        house: &House,
+        x_m: f64,
+        yaw_rad: f64,
+        frame_id: u64,
+    ) -> (FrameTruth, sain_types::RgbImage) {
+        let renderer = Renderer::new(house, small_camera()).unwrap();
+        let pose = Pose2::new(DVec2::new(x_m, 2.0), yaw_rad);
+        let frame = renderer.render(pose);
+        (FrameTruth::new(frame_id, &frame, pose), frame.rgb)
+    }
+
+    /// The region of object `id` as a perfect segmenter marks it.
+    pub(crate) fn object_region(f: &AnalysedFrame, id: ObjectId) -> sain_models::MarkedRegion {
+        let ids = &f.truth.instance_ids;
+        let mut mask = sain_models::BinaryMask::new(ids.width_px(), ids.height_px());
+        for v in 0..ids.height_px() {
+            for u in 0..ids.width_px() {
+                if ids.get(u, v) == Some(id.0) {
+                    mask.set(u, v, true);
+                }
+            }
+        }
+        sain_models::MarkedRegion {
+            box_px: f
+                .view(id)
+                .map_or(PixelBox::new(0.0, 0.0, 0.0, 0.0), |v| v.box_px),
+            mask,
+        }
+    }
+
     #[test]
     fn nearer_objects_have_more_evidence() {
         let house = scene();

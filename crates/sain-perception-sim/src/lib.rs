@@ -8,6 +8,8 @@
 //! - [`frame_truth`]: a frame's ground truth and per-object visibility ([`FrameTruth`]).
 //! - [`evidence`]: visibility to evidence strength, the driver of every noise term.
 //! - [`detect`], [`segment`], [`verify`], [`describe`], [`scene`]: the operations.
+//! - [`colour`]: colour read from the pixels of a marked region and the backend's own colour
+//!   names.
 //! - [`room_cues`]: the backend's own commonsense of rooms, and room recognition from the
 //!   objects in view (the house's room layout is never read).
 //! - [`backend`]: [`SimPerception`], which implements the traits.
@@ -15,6 +17,7 @@
 //! - [`seeding`]: order-independent random streams.
 
 pub mod backend;
+pub mod colour;
 pub mod config;
 pub mod describe;
 pub mod detect;

@@ -24,6 +24,8 @@ pub enum Stream {
     Segment,
     /// Room guess of a description.
     DescribeRoom,
+    /// An object's lasting appearance to the model (frame-independent).
+    ObjectBelief,
 }
 
 fn splitmix64(mut x: u64) -> u64 {

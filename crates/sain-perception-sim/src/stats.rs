@@ -10,7 +10,6 @@ use sain_models::{
     SegmentationRequest,
 };
 use sain_sim::{Annotation, Category, RoomType};
-use sain_types::RgbImage;
 
 use crate::backend::SimPerception;
 use crate::describe::{Perceived, PerceivedObject};
@@ -200,8 +199,11 @@ impl PerceptionStats {
         let Some(band) = self.band_mut(distance_m) else {
             return;
         };
+        // A colour is right when it is the name this backend gives the object's paint.
+        let paint_name =
+            crate::colour::name_of(sain_types::LabColour::from_srgb8(annotation.paint_rgb()));
         let checks: [Option<bool>; 5] = [
-            stated_equal(&perceived.colour, &annotation.colour),
+            stated_equal(&perceived.colour, &paint_name),
             stated_equal(&perceived.material, &annotation.material),
             stated_equal(&perceived.shape, &annotation.shape),
             stated_equal(&perceived.size, &annotation.size),
@@ -255,16 +257,11 @@ fn stated_equal<T: PartialEq>(perceived: &Perceived<T>, truth: &T) -> Option<boo
 /// positive segments and compares what the description states with the annotation.
 pub fn measure_frame(
     backend: &SimPerception,
-    frame_id: u64,
+    frame: FrameRef<'_>,
     query: Category,
     stats: &mut PerceptionStats,
 ) -> Result<(), ModelError> {
-    let f = backend.frame(frame_id)?;
-    let image = RgbImage::new(
-        f.truth.instance_ids.width_px(),
-        f.truth.instance_ids.height_px(),
-    );
-    let frame = FrameRef::new(&image, frame_id);
+    let f = backend.frame(frame.frame_id)?;
     let detections = backend.detect(frame, &DetectionRequest::phrase(query.name()))?;
     let matched = stats.record_detections(&f, query, &detections);
     for (det, id) in detections.detections.iter().zip(matched) {
@@ -281,7 +278,7 @@ pub fn measure_frame(
             box_px: det.box_px,
             mask,
         };
-        let Some(perceived) = backend.perceive_region(frame_id, &region, query.name())? else {
+        let Some(perceived) = backend.perceive_region(frame, &region, query.name())? else {
             continue;
         };
         let true_room = backend.house().room(object.room).map(|r| r.room_type);
@@ -293,7 +290,7 @@ pub fn measure_frame(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::frame_truth::tests::{scene, small_camera, truth_at};
+    use crate::frame_truth::tests::{scene, shot_at, small_camera};
     use crate::SimPerceptionConfig;
     use std::sync::Arc;
 
@@ -327,11 +324,12 @@ mod tests {
         .unwrap();
         for k in 0..30u64 {
             let x = 0.5 + (k % 3) as f64;
-            let t = truth_at(&house, x, 0.0, k);
+            let (t, rgb) = shot_at(&house, x, 0.0, k);
             b_clean.publish(t.clone());
             b_noisy.publish(t);
-            measure_frame(&b_clean, k, Category::Chair, &mut clean).unwrap();
-            measure_frame(&b_noisy, k, Category::Chair, &mut noisy).unwrap();
+            let frame = FrameRef::new(&rgb, k);
+            measure_frame(&b_clean, frame, Category::Chair, &mut clean).unwrap();
+            measure_frame(&b_noisy, frame, Category::Chair, &mut noisy).unwrap();
         }
         let near = clean.bands[0];
         assert_eq!(near.recall(), Some(1.0));

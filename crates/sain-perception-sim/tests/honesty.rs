@@ -34,7 +34,15 @@ fn camera() -> CameraConfig {
 struct Shot {
     backend: Arc<SimPerception>,
     frame_id: u64,
+    rgb: RgbImage,
     object: ObjectId,
+}
+
+impl Shot {
+    /// The frame as the agent passes it: its colour image and id.
+    fn frame(&self) -> FrameRef<'_> {
+        FrameRef::new(&self.rgb, self.frame_id)
+    }
 }
 
 /// Frames looking at objects of a few seeded houses from 1.5 m or 3 m, from inside the
@@ -72,6 +80,7 @@ fn for_each_shot(mut f: impl FnMut(&Shot, &AnalysedFrame, &House)) -> usize {
                     let shot = Shot {
                         backend: backend.clone(),
                         frame_id,
+                        rgb: frame.rgb.clone(),
                         object: object.id,
                     };
                     let analysed = backend.frame(frame_id).unwrap();
@@ -83,10 +92,6 @@ fn for_each_shot(mut f: impl FnMut(&Shot, &AnalysedFrame, &House)) -> usize {
         }
     }
     count
-}
-
-fn image() -> RgbImage {
-    RgbImage::new(camera().width_px, camera().height_px)
 }
 
 #[test]
@@ -113,7 +118,7 @@ fn descriptions_rarely_copy_every_attribute_and_rooms_are_guessed() {
             return;
         };
         let category = view.category;
-        measure_frame(&shot.backend, shot.frame_id, category, &mut stats).unwrap();
+        measure_frame(&shot.backend, shot.frame(), category, &mut stats).unwrap();
         // The same object described from its exact mask, among the well-seen ones.
         if view.evidence >= 0.9 {
             let mask = exact_mask(frame, &view.box_px, 0.1);
@@ -123,7 +128,7 @@ fn descriptions_rarely_copy_every_attribute_and_rooms_are_guessed() {
             };
             let p = shot
                 .backend
-                .perceive_region(shot.frame_id, &region, category.name())
+                .perceive_region(shot.frame(), &region, category.name())
                 .unwrap()
                 .unwrap();
             let object = house.object(shot.object).unwrap();
@@ -135,7 +140,8 @@ fn descriptions_rarely_copy_every_attribute_and_rooms_are_guessed() {
     let full = full_evidence.total();
     assert!(all.descriptions >= 20, "{all:?}");
     assert!(full.descriptions >= 15, "{full:?}");
-    // Stated bound: under 40 % exact copies even at full evidence, and some do occur.
+    // Stated bound: under 40 % exact copies even at full evidence. (Copies are now rarer
+    // still: a material the renderer does not show is never stated plainly.)
     let share = full.exact_copy_share().unwrap();
     eprintln!(
         "exact copies: full evidence {share:.3} of {}, all {:.3}; room accuracy {:.3}; attribute accuracy {:.3}",
@@ -146,7 +152,6 @@ fn descriptions_rarely_copy_every_attribute_and_rooms_are_guessed() {
     );
     assert!(share < 0.4, "exact-copy share at full evidence {share:.3}");
     assert!(all.exact_copy_share().unwrap() < 0.4);
-    assert!(all.exact_copies > 0, "{all:?}");
     // Rooms are inferred from the view: right more often than chance (1 of 9 room types),
     // wrong often enough to matter.
     let room = all.room_accuracy().unwrap();
@@ -200,7 +205,6 @@ fn facts_for(category: Category, colour: &str, material: &str) -> TargetFacts {
 fn direct_judge_and_similarity_verifier_disagree() {
     let language = BuiltinLanguage::new();
     let cfg = VerificationConfig::default();
-    let img = image();
     let (mut compared, mut disagree) = (0usize, 0usize);
     for_each_shot(|shot, frame, house| {
         let Some(view) = frame.view(shot.object) else {
@@ -213,7 +217,7 @@ fn direct_judge_and_similarity_verifier_disagree() {
             box_px: view.box_px,
             mask,
         };
-        let fref = FrameRef::new(&img, shot.frame_id);
+        let fref = shot.frame();
         let wrong_colour = sain_sim::Colour::ALL
             .iter()
             .find(|c| **c != a.colour)
@@ -249,7 +253,6 @@ fn direct_judge_and_similarity_verifier_disagree() {
 #[test]
 fn yes_bias_on_look_alikes() {
     let cfg = SimPerceptionConfig::default();
-    let img = image();
     let (mut look_alike_yes, mut look_alike_n) = (0usize, 0usize);
     let (mut unrelated_yes, mut unrelated_n) = (0usize, 0usize);
     for_each_shot(|shot, frame, _| {
@@ -261,7 +264,7 @@ fn yes_bias_on_look_alikes() {
             box_px: view.box_px,
             mask,
         };
-        let fref = FrameRef::new(&img, shot.frame_id);
+        let fref = shot.frame();
         let ask = |target: Category| {
             shot.backend
                 .verify_region(
@@ -295,4 +298,178 @@ fn yes_bias_on_look_alikes() {
     eprintln!("yes rate: look-alike {la:.3} of {look_alike_n}, unrelated {un:.3} of {unrelated_n}");
     assert!(la > 0.15, "look-alike yes rate {la:.3}");
     assert!(la > un + 0.1, "look-alike {la:.3} vs unrelated {un:.3}");
+}
+
+/// The frame's image with the pixels of `object` recoloured by rotating their channels
+/// (red becomes green, ...): the same shading, another colour.
+fn repainted(rgb: &RgbImage, frame: &AnalysedFrame, object: ObjectId) -> RgbImage {
+    let mut out = rgb.clone();
+    let ids = &frame.truth.instance_ids;
+    let w = ids.width_px();
+    for v in 0..ids.height_px() {
+        for u in 0..w {
+            if ids.get(u, v) == Some(object.0) {
+                let i = ((v * w + u) * 3) as usize;
+                if let Some(px) = out.as_raw_mut().get_mut(i..i + 3) {
+                    px.rotate_left(1);
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The colour words of a description, read by the language backend.
+fn stated_colours(language: &BuiltinLanguage, text: &str, category: Category) -> Vec<String> {
+    use sain_models::{AnswerToFactsRequest, Language};
+    language
+        .answer_to_facts(&AnswerToFactsRequest {
+            answer: text.to_string(),
+            question: None,
+            category: Some(category.name().to_string()),
+        })
+        .map(|f| f.values(Attribute::Colour).map(str::to_string).collect())
+        .unwrap_or_default()
+}
+
+#[test]
+fn colour_follows_the_pixels_not_the_annotation() {
+    use sain_models::builtin::colour_terms::lab_of;
+    use sain_models::DescribeRequest;
+    use sain_types::LabColour;
+    let language = BuiltinLanguage::new();
+    let (mut compared, mut follows, mut changed) = (0usize, 0usize, 0usize);
+    for_each_shot(|shot, frame, house| {
+        let Some(view) = frame.view(shot.object) else {
+            return;
+        };
+        if view.evidence < 0.8 {
+            return;
+        }
+        let a = &house.object(shot.object).unwrap().annotation;
+        let paint = LabColour::from_srgb8(a.paint_rgb());
+        let [r, g, b] = a.paint_rgb();
+        let rotated = LabColour::from_srgb8([g, b, r]);
+        if paint.delta_e_2000(rotated) < 25.0 {
+            return; // greys: a channel rotation does not change them enough
+        }
+        let region = MarkedRegion {
+            box_px: view.box_px,
+            mask: exact_mask(frame, &view.box_px, 0.1),
+        };
+        let describe = |rgb: &RgbImage| {
+            let text = shot
+                .backend
+                .describe_candidate(
+                    FrameRef::new(rgb, shot.frame_id),
+                    &DescribeRequest {
+                        region: region.clone(),
+                        category: view.category.name().into(),
+                    },
+                )
+                .unwrap()
+                .text;
+            stated_colours(&language, &text, view.category)
+                .first()
+                .and_then(|c| lab_of(c))
+        };
+        let painted = repainted(&shot.rgb, frame, shot.object);
+        let (Some(before), Some(after)) = (describe(&shot.rgb), describe(&painted)) else {
+            return;
+        };
+        compared += 1;
+        // The description of the repainted frame is nearer the repainted colour than the
+        // annotated one.
+        follows += usize::from(after.delta_e_2000(rotated) < after.delta_e_2000(paint));
+        changed += usize::from(before.delta_e_2000(after) > 10.0);
+    });
+    eprintln!("repainted: {follows} of {compared} follow the pixels, {changed} changed");
+    assert!(compared >= 15, "{compared}");
+    assert!(
+        follows as f64 > 0.8 * compared as f64,
+        "{follows} of {compared}"
+    );
+    assert!(
+        changed as f64 > 0.8 * compared as f64,
+        "{changed} of {compared}"
+    );
+}
+
+#[test]
+fn a_room_is_named_from_what_is_in_view_even_against_its_label() {
+    use sain_models::{DescribeRequest, Vlm};
+    use sain_sim::builder::fixtures::{annotation, box_solid, empty_room};
+    use sain_sim::{Colour, Rect, RoomId, RoomType};
+    // A room labelled "bedroom" furnished as a kitchen: fridge, oven and sink, no bed.
+    let mut b = empty_room(6.0, 4.0);
+    for (category, x) in [
+        (Category::Refrigerator, 1.0),
+        (Category::Oven, 2.5),
+        (Category::Sink, 4.0),
+    ] {
+        b.add_object(
+            RoomId(0),
+            vec![box_solid(
+                Rect::from_centre_size(DVec2::new(x, 3.4), DVec2::new(0.8, 0.6)),
+                0.0,
+                1.2,
+                Colour::White,
+            )],
+            annotation(category, RoomType::Bedroom, Colour::White),
+        );
+    }
+    let mut house = b.build();
+    for room in &mut house.rooms {
+        room.room_type = RoomType::Bedroom;
+    }
+    let house = Arc::new(house);
+    let backend =
+        SimPerception::new(house.clone(), camera(), SimPerceptionConfig::default()).unwrap();
+    let renderer = Renderer::new(&house, camera()).unwrap();
+    let language = BuiltinLanguage::new();
+    let (mut kitchen, mut bedroom, mut described) = (0usize, 0usize, 0usize);
+    for k in 0..24u64 {
+        let pose = Pose2::new(
+            DVec2::new(1.5 + 0.12 * k as f64, 1.0),
+            std::f64::consts::FRAC_PI_2,
+        );
+        let frame = renderer.render(pose);
+        backend.publish(FrameTruth::new(k + 1, &frame, pose));
+        let analysed = backend.frame(k + 1).unwrap();
+        for view in &analysed.views {
+            let region = MarkedRegion {
+                box_px: view.box_px,
+                mask: exact_mask(&analysed, &view.box_px, 0.1),
+            };
+            let text = backend
+                .describe_candidate(
+                    FrameRef::new(&frame.rgb, k + 1),
+                    &DescribeRequest {
+                        region,
+                        category: view.category.name().into(),
+                    },
+                )
+                .unwrap()
+                .text;
+            let facts = {
+                use sain_models::{AnswerToFactsRequest, Language};
+                language
+                    .answer_to_facts(&AnswerToFactsRequest {
+                        answer: text,
+                        question: None,
+                        category: Some(view.category.name().into()),
+                    })
+                    .unwrap()
+            };
+            described += 1;
+            kitchen += usize::from(facts.values(Attribute::Room).any(|r| r == "kitchen"));
+            bedroom += usize::from(facts.values(Attribute::Room).any(|r| r == "bedroom"));
+        }
+    }
+    eprintln!("counter-cue room: kitchen {kitchen}, bedroom {bedroom} of {described}");
+    assert!(described >= 30, "{described}");
+    assert!(
+        kitchen > 3 * bedroom.max(1),
+        "kitchen {kitchen}, bedroom {bedroom}"
+    );
 }

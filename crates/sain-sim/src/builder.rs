@@ -35,6 +35,11 @@ impl HouseBuilder {
         }
     }
 
+    /// The seed the house was built from.
+    pub fn seed(&self) -> u64 {
+        self.house.seed
+    }
+
     /// Adds a room and returns its id.
     pub fn add_room(
         &mut self,
@@ -272,6 +277,7 @@ pub mod fixtures {
             category,
             room_type,
             colour,
+            paint: None,
             texture: Texture::Smooth,
             material: Material::Wood,
             shape: Shape::Rectangular,

@@ -86,8 +86,13 @@ pub struct Annotation {
     pub category: Category,
     /// Type of the room the object stands in.
     pub room_type: RoomType,
-    /// Main colour.
+    /// Main colour, as the catalogue names it (the bin the generator drew).
     pub colour: Colour,
+    /// The 8-bit sRGB paint of the object's main surface (the catalogue colour varied per
+    /// instance), before lighting; `None` in hand-made houses, where it is the catalogue's
+    /// reference value ([`Annotation::paint_rgb`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paint: Option<[u8; 3]>,
     /// Surface pattern.
     pub texture: Texture,
     /// Main material.
@@ -102,6 +107,14 @@ pub struct Annotation {
     pub nearby: Vec<Category>,
     /// A one-line caption.
     pub caption: String,
+}
+
+impl Annotation {
+    /// The sRGB paint of the main surface: [`Annotation::paint`], or the catalogue colour's
+    /// reference value.
+    pub fn paint_rgb(&self) -> [u8; 3] {
+        self.paint.unwrap_or_else(|| self.colour.rgb())
+    }
 }
 
 /// A furnished object instance.

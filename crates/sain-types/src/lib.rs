@@ -10,6 +10,7 @@
 pub mod action;
 pub mod camera;
 pub mod cell_walk;
+pub mod colour;
 pub mod geometry;
 pub mod image;
 pub mod observation;
@@ -17,6 +18,7 @@ pub mod pose;
 
 pub use action::{Action, QuestionKind};
 pub use camera::{CameraConfig, CameraIntrinsics};
+pub use colour::LabColour;
 pub use image::{DepthImage, ImageError, RgbImage};
 pub use observation::Observation;
 pub use pose::Pose2;

@@ -8,7 +8,7 @@ use std::sync::Arc;
 use serde::Serialize;
 use thiserror::Error;
 
-use sain_models::ModelError;
+use sain_models::{FrameRef, ModelError};
 use sain_perception_sim::config::ConfigError;
 use sain_perception_sim::stats::{band_label, measure_frame, BandCounts, PerceptionStats};
 use sain_perception_sim::{FrameTruth, SimPerception, SimPerceptionConfig};
@@ -129,12 +129,16 @@ pub fn measure_perception(
             categories.sort_by_key(|c| c.name());
             categories.dedup();
             for category in categories {
-                measure_frame(&backend, observation.frame_id, category, &mut total).map_err(
-                    |source| PerceptionStatsError::Measure {
-                        episode_id: episode.episode_id.clone(),
-                        source,
-                    },
-                )?;
+                measure_frame(
+                    &backend,
+                    FrameRef::new(&observation.rgb, observation.frame_id),
+                    category,
+                    &mut total,
+                )
+                .map_err(|source| PerceptionStatsError::Measure {
+                    episode_id: episode.episode_id.clone(),
+                    source,
+                })?;
                 queries += 1;
             }
             if step + 1 == frames_per_episode || world.is_done() {

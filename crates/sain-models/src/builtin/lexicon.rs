@@ -6,6 +6,7 @@
 
 use std::collections::HashMap;
 
+use crate::builtin::colour_terms;
 use crate::types::Attribute;
 
 /// What a lexicon term names.
@@ -19,134 +20,6 @@ pub enum TermKind {
 
 /// A table of canonical values with their synonyms.
 type SynonymTable = &'static [(&'static str, &'static [&'static str])];
-
-/// Canonical colour -> synonyms (multi-word phrases allowed).
-const COLOURS: &[(&str, &[&str])] = &[
-    (
-        "white",
-        &["white", "off white", "ivory", "snow white", "whitish"],
-    ),
-    ("black", &["black", "jet black", "blackish", "pitch black"]),
-    (
-        "grey",
-        &[
-            "grey",
-            "gray",
-            "light grey",
-            "light gray",
-            "dark grey",
-            "dark gray",
-            "charcoal",
-            "greyish",
-            "grayish",
-            "ash",
-        ],
-    ),
-    (
-        "brown",
-        &[
-            "brown",
-            "light brown",
-            "medium brown",
-            "brownish",
-            "chestnut",
-            "caramel",
-        ],
-    ),
-    (
-        "dark brown",
-        &[
-            "dark brown",
-            "deep brown",
-            "chocolate",
-            "chocolate brown",
-            "espresso",
-            "mahogany",
-        ],
-    ),
-    (
-        "beige",
-        &[
-            "beige",
-            "cream",
-            "tan",
-            "sand",
-            "khaki",
-            "taupe",
-            "off beige",
-        ],
-    ),
-    (
-        "red",
-        &[
-            "red", "crimson", "scarlet", "maroon", "burgundy", "reddish", "dark red",
-        ],
-    ),
-    (
-        "blue",
-        &[
-            "blue",
-            "light blue",
-            "sky blue",
-            "royal blue",
-            "bright blue",
-            "turquoise",
-            "teal",
-            "bluish",
-        ],
-    ),
-    (
-        "navy",
-        &[
-            "navy",
-            "navy blue",
-            "dark blue",
-            "midnight blue",
-            "deep blue",
-        ],
-    ),
-    (
-        "green",
-        &[
-            "green",
-            "dark green",
-            "light green",
-            "olive",
-            "lime",
-            "mint",
-            "sage",
-            "emerald",
-            "greenish",
-        ],
-    ),
-    (
-        "yellow",
-        &["yellow", "mustard", "gold", "golden", "lemon", "yellowish"],
-    ),
-    (
-        "orange",
-        &["orange", "amber", "rust", "tangerine", "orangish"],
-    ),
-    (
-        "pink",
-        &["pink", "rose", "magenta", "salmon", "pinkish", "light pink"],
-    ),
-    (
-        "purple",
-        &["purple", "violet", "lilac", "lavender", "plum", "mauve"],
-    ),
-    (
-        "silver",
-        &[
-            "silver",
-            "chrome",
-            "silvery",
-            "metallic silver",
-            "steel grey",
-            "steel gray",
-        ],
-    ),
-];
 
 /// Canonical material -> synonyms.
 const MATERIALS: &[(&str, &[&str])] = &[
@@ -742,267 +615,6 @@ const PLACEMENTS: &[(&str, &[&str])] = &[
     ),
 ];
 
-/// Everyday colour names, decorator and paint-chart words, each mapped to the nearest
-/// canonical colour (a near-colour is read as its nearest value: "ochre" is yellow).
-const NEAR_COLOURS: &[(&str, &[&str])] = &[
-    (
-        "white",
-        &[
-            "pearl",
-            "alabaster",
-            "eggshell",
-            "chalk",
-            "chalk white",
-            "bright white",
-            "milk white",
-            "milky white",
-            "snow",
-            "porcelain white",
-            "bone white",
-            "pure white",
-        ],
-    ),
-    (
-        "black",
-        &[
-            "ebony",
-            "onyx",
-            "coal",
-            "coal black",
-            "inky",
-            "ink black",
-            "jet",
-            "obsidian",
-            "raven",
-            "inky black",
-            "ebony black",
-        ],
-    ),
-    (
-        "grey",
-        &[
-            "slate",
-            "slate grey",
-            "slate gray",
-            "graphite",
-            "gunmetal",
-            "smoky grey",
-            "smoky gray",
-            "smoke grey",
-            "dove grey",
-            "dove gray",
-            "stone grey",
-            "silver grey",
-            "ash grey",
-            "ash gray",
-            "mid grey",
-            "grey ish",
-        ],
-    ),
-    (
-        "brown",
-        &[
-            "hazel",
-            "cinnamon",
-            "toffee",
-            "coffee",
-            "mocha",
-            "nut brown",
-            "russet",
-            "bronze",
-            "umber",
-            "sepia",
-            "cocoa",
-            "camel brown",
-            "mid brown",
-            "coffee coloured",
-            "coffee colored",
-            "honey brown",
-        ],
-    ),
-    (
-        "dark brown",
-        &[
-            "dark chocolate",
-            "deep chocolate",
-            "coffee brown",
-            "wenge",
-            "walnut brown",
-            "dark walnut",
-            "chocolate coloured",
-            "chocolate colored",
-        ],
-    ),
-    (
-        "beige",
-        &[
-            "ecru",
-            "oatmeal",
-            "biscuit",
-            "buff",
-            "sandy",
-            "champagne",
-            "nude",
-            "fawn",
-            "camel",
-            "stone coloured",
-            "stone colored",
-            "sand coloured",
-            "sand colored",
-            "putty",
-            "off beige",
-        ],
-    ),
-    (
-        "red",
-        &[
-            "ruby",
-            "cherry",
-            "cherry red",
-            "wine",
-            "wine red",
-            "claret",
-            "brick",
-            "brick red",
-            "cardinal",
-            "tomato",
-            "tomato red",
-            "vermilion",
-            "oxblood",
-            "fire engine red",
-            "blood red",
-            "rust red",
-        ],
-    ),
-    (
-        "blue",
-        &[
-            "azure",
-            "cobalt",
-            "cerulean",
-            "sapphire",
-            "denim",
-            "denim blue",
-            "cornflower",
-            "powder blue",
-            "baby blue",
-            "aqua",
-            "cyan",
-            "periwinkle",
-            "steel blue",
-            "electric blue",
-            "pale blue",
-        ],
-    ),
-    (
-        "navy",
-        &[
-            "indigo",
-            "marine",
-            "marine blue",
-            "ink blue",
-            "oxford blue",
-            "prussian blue",
-            "midnight",
-            "deep navy",
-            "dark navy",
-        ],
-    ),
-    (
-        "green",
-        &[
-            "jade",
-            "moss",
-            "moss green",
-            "forest",
-            "forest green",
-            "bottle green",
-            "pea green",
-            "chartreuse",
-            "pistachio",
-            "avocado",
-            "seafoam",
-            "hunter green",
-            "lime green",
-            "khaki green",
-        ],
-    ),
-    (
-        "yellow",
-        &[
-            "ochre",
-            "canary",
-            "canary yellow",
-            "sunflower",
-            "butter",
-            "butter yellow",
-            "saffron",
-            "honey",
-            "buttercup",
-            "primrose",
-            "lemon yellow",
-        ],
-    ),
-    (
-        "orange",
-        &[
-            "apricot",
-            "coral",
-            "peach",
-            "copper",
-            "burnt orange",
-            "pumpkin",
-            "ginger",
-            "tangerine orange",
-            "copper orange",
-            "coral orange",
-        ],
-    ),
-    (
-        "pink",
-        &[
-            "blush",
-            "fuchsia",
-            "hot pink",
-            "bubblegum",
-            "candy pink",
-            "baby pink",
-            "dusty rose",
-            "dusty pink",
-            "rosy",
-            "flamingo",
-        ],
-    ),
-    (
-        "purple",
-        &[
-            "aubergine",
-            "eggplant",
-            "grape",
-            "amethyst",
-            "orchid",
-            "heather",
-            "deep violet",
-            "grape purple",
-            "damson",
-        ],
-    ),
-    (
-        "silver",
-        &[
-            "pewter",
-            "platinum",
-            "nickel",
-            "chromed",
-            "brushed silver",
-            "chrome coloured",
-            "chrome colored",
-            "silver coloured",
-            "silver colored",
-        ],
-    ),
-];
-
 /// More material words: wood species, trade names, fabric weaves.
 const MORE_MATERIALS: &[(&str, &[&str])] = &[
     (
@@ -1379,17 +991,15 @@ impl Lexicon {
     /// Builds the lexicon from the tables above.
     pub fn new() -> Self {
         let mut entries = Vec::new();
-        let groups: [(SynonymTable, TermKind); 15] = [
+        let groups: [(SynonymTable, TermKind); 13] = [
             (CATEGORIES, TermKind::Category),
             (ROOMS, TermKind::Attribute(Attribute::Room)),
-            (COLOURS, TermKind::Attribute(Attribute::Colour)),
             (MATERIALS, TermKind::Attribute(Attribute::Material)),
             (TEXTURES, TermKind::Attribute(Attribute::Texture)),
             (SHAPES, TermKind::Attribute(Attribute::Shape)),
             (SIZES, TermKind::Attribute(Attribute::Size)),
             (PLACEMENTS, TermKind::Attribute(Attribute::Placement)),
             (MORE_ROOMS, TermKind::Attribute(Attribute::Room)),
-            (NEAR_COLOURS, TermKind::Attribute(Attribute::Colour)),
             (MORE_MATERIALS, TermKind::Attribute(Attribute::Material)),
             (MORE_TEXTURES, TermKind::Attribute(Attribute::Texture)),
             (MORE_SHAPES, TermKind::Attribute(Attribute::Shape)),
@@ -1412,6 +1022,16 @@ impl Lexicon {
                     }
                 }
             }
+        }
+        // Colours: the head words of `colour_terms`, each its own canonical value (modifiers and
+        // compounds are joined to them by the mention reader).
+        for (canonical, phrase) in colour_terms::head_forms() {
+            let tokens: Vec<&'static str> = phrase.split_whitespace().collect();
+            entries.push(Entry {
+                tokens,
+                kind: TermKind::Attribute(Attribute::Colour),
+                canonical,
+            });
         }
         // Longest phrases first; a stable sort keeps the table order among equals.
         entries.sort_by_key(|e| std::cmp::Reverse(e.tokens.len()));
@@ -1707,6 +1327,23 @@ pub fn parse_number(tokens: &[String], start: usize) -> Option<(f64, usize)> {
 mod tests {
     use super::*;
 
+    #[test]
+    fn colour_words_name_nothing_else() {
+        let lex = Lexicon::new();
+        let clashes: Vec<String> = lex
+            .entries
+            .iter()
+            .filter(|e| e.kind == TermKind::Attribute(Attribute::Colour))
+            .filter_map(|c| {
+                lex.entries
+                    .iter()
+                    .find(|o| o.kind != c.kind && o.tokens == c.tokens)
+                    .map(|o| format!("{} ({:?})", c.tokens.join(" "), o.kind))
+            })
+            .collect();
+        assert!(clashes.is_empty(), "{clashes:?}");
+    }
+
     fn canon(lex: &Lexicon, text: &str) -> Vec<(TermKind, &'static str)> {
         lex.find_terms(&tokenize(text))
             .into_iter()
@@ -1728,9 +1365,10 @@ mod tests {
         );
         assert_eq!(lex.canonical(colour, "gray"), Some("grey"));
         assert_eq!(lex.canonical(colour, "grey"), Some("grey"));
-        assert_eq!(lex.canonical(colour, "dark brown"), Some("dark brown"));
-        assert_eq!(lex.canonical(colour, "dark-brown"), Some("dark brown"));
+        assert_eq!(lex.canonical(colour, "navy blue"), Some("navy"));
         assert_eq!(lex.canonical(colour, "brown"), Some("brown"));
+        // A modified colour is a phrase, not one term ("dark" joins it when reading mentions).
+        assert_eq!(lex.canonical(colour, "dark brown"), None);
         assert_eq!(lex.canonical(TermKind::Category, "purple"), None);
         assert_eq!(lex.room_or_self("Lounge"), "living room");
         assert_eq!(lex.room_or_self("garage"), "garage");

@@ -1,6 +1,7 @@
 //! Reading attribute statements out of free text: terms, negation scopes, hedged clauses, and
 //! which object an adjective belongs to.
 
+use crate::builtin::colour_terms;
 use crate::builtin::lexicon::{
     is_clause_break, is_hedge, is_negator, parse_number, tokenize, Lexicon, TermKind, TermMatch,
 };
@@ -14,8 +15,8 @@ const NEGATION_SCOPE_TOKENS: usize = 4;
 pub struct Mention {
     /// What the term names.
     pub kind: TermKind,
-    /// Canonical value.
-    pub value: &'static str,
+    /// Canonical value (a colour with its modifiers: "pale grey", "reddish brown").
+    pub value: String,
     /// Inside a negation scope ("not red").
     pub negated: bool,
     /// In a hedged clause ("maybe red", "red or orange").
@@ -33,7 +34,7 @@ pub struct Mention {
 /// (`None`: the first category mentioned).
 pub fn find_mentions(lexicon: &Lexicon, text: &str, subject: Option<&str>) -> Vec<Mention> {
     let tokens = tokenize(text);
-    let terms = lexicon.find_terms(&tokens);
+    let (terms, values) = join_colour_phrases(&tokens, lexicon.find_terms(&tokens));
     // Clause index per token.
     let mut clause_of = Vec::with_capacity(tokens.len());
     let mut clause = 0usize;
@@ -110,7 +111,7 @@ pub fn find_mentions(lexicon: &Lexicon, text: &str, subject: Option<&str>) -> Ve
         .enumerate()
         .map(|(k, term)| Mention {
             kind: term.kind,
-            value: term.canonical,
+            value: values.get(k).cloned().unwrap_or_default(),
             negated: negated.get(term.start).copied().unwrap_or(false),
             hedged: hedged_clauses
                 .get(clause_at(term.start))
@@ -121,6 +122,53 @@ pub fn find_mentions(lexicon: &Lexicon, text: &str, subject: Option<&str>) -> Ve
             start: term.start,
         })
         .collect()
+}
+
+/// Joins each colour term with the modifiers before it and the colour terms right after it
+/// ("very pale" + "grey", "reddish" + "brown", "grey" + "blue") into one term; returns the
+/// terms and each term's value (a colour's is its phrase of modifiers and canonical heads).
+fn join_colour_phrases(tokens: &[String], terms: Vec<TermMatch>) -> (Vec<TermMatch>, Vec<String>) {
+    let colour = TermKind::Attribute(Attribute::Colour);
+    let mut out: Vec<TermMatch> = Vec::with_capacity(terms.len());
+    let mut values: Vec<String> = Vec::with_capacity(terms.len());
+    for term in terms {
+        if term.kind != colour {
+            values.push(term.canonical.to_string());
+            out.push(term);
+            continue;
+        }
+        // A colour right after a colour: one compound ("grey blue", "reddish brown").
+        if let (Some(prev), Some(value)) = (out.last_mut(), values.last_mut()) {
+            if prev.kind == colour && prev.end == term.start {
+                prev.end = term.end;
+                value.push(' ');
+                value.push_str(term.canonical);
+                continue;
+            }
+        }
+        // Modifiers before it, including a one-word term that is also a modifier ("medium").
+        let mut start = term.start;
+        let mut words: Vec<&str> = Vec::new();
+        while let Some(t) = start.checked_sub(1).and_then(|i| tokens.get(i)) {
+            if !colour_terms::is_modifier(t) {
+                break;
+            }
+            match out.last() {
+                Some(p) if p.end == start && p.start + 1 != p.end => break,
+                Some(p) if p.end == start => {
+                    out.pop();
+                    values.pop();
+                }
+                _ => {}
+            }
+            start -= 1;
+            words.insert(0, t.as_str());
+        }
+        words.push(term.canonical);
+        values.push(words.join(" "));
+        out.push(TermMatch { start, ..term });
+    }
+    (out, values)
 }
 
 /// For each term, whether it is an adjective-like term followed, through a chain of adjacent
@@ -177,13 +225,13 @@ pub fn facts_from_mentions(
             TermKind::Category => {
                 if facts.category.is_none() && !m.negated {
                     facts.category = Some(m.value.to_string());
-                } else if facts.category.as_deref() != Some(m.value) {
-                    facts.insert(fact(Attribute::Nearby, m.value, m.negated));
+                } else if facts.category.as_deref() != Some(m.value.as_str()) {
+                    facts.insert(fact(Attribute::Nearby, &m.value, m.negated));
                 }
             }
             TermKind::Attribute(attribute) => {
                 if !m.modifies_other {
-                    facts.insert(fact(attribute, m.value, m.negated));
+                    facts.insert(fact(attribute, &m.value, m.negated));
                 }
             }
         }

@@ -1,5 +1,6 @@
 //! The built-in language backend: text-only rules over an own lexicon, never the world.
 
+pub mod colour_terms;
 pub mod language;
 pub mod lexicon;
 pub mod mentions;

@@ -7,6 +7,7 @@
 //! or an unnamed category, [`LOOK_ALIKE_FACTOR`] for a look-alike, [`OTHER_CATEGORY_FACTOR`]
 //! otherwise). Facts without attributes give [`CATEGORY_ONLY_SCORE`].
 
+use crate::builtin::colour_terms;
 use crate::builtin::lexicon::are_look_alikes;
 use crate::types::{Attribute, TargetFacts};
 
@@ -24,6 +25,9 @@ pub const LOOK_ALIKE_FACTOR: f32 = 0.6;
 /// Category factor when the evidence names an unrelated category.
 pub const OTHER_CATEGORY_FACTOR: f32 = 0.25;
 
+/// Closeness from which a seen value counts as an excluded one ("not red" excludes "scarlet").
+pub const EXCLUDED_CLOSENESS: f32 = 0.8;
+
 /// Relative weight of an attribute in the similarity.
 pub fn attribute_weight(attribute: Attribute) -> f32 {
     match attribute {
@@ -38,28 +42,20 @@ pub fn attribute_weight(attribute: Attribute) -> f32 {
     }
 }
 
-/// Closeness of two canonical values of one attribute, in `[0, 1]` (1 when equal).
+/// Closeness of two canonical values of one attribute, in `[0, 1]` (1 when equal). Colours are
+/// compared as colours: by their CIEDE2000 difference in CIELAB
+/// ([`colour_terms::closeness`]), so "maroon" is close to "burgundy" and "light grey" to
+/// "white"; a colour phrase this backend cannot read is close only to itself.
 pub fn value_closeness(attribute: Attribute, a: &str, b: &str) -> f32 {
     if a == b {
         return 1.0;
     }
+    if attribute == Attribute::Colour {
+        return colour_terms::closeness(a, b).unwrap_or(0.0);
+    }
     let pair = |x: &str, y: &str| (a == x && b == y) || (a == y && b == x);
     let close: &[(&str, &str, f32)] = match attribute {
-        Attribute::Colour => &[
-            ("brown", "dark brown", 0.7),
-            ("blue", "navy", 0.7),
-            ("grey", "silver", 0.6),
-            ("beige", "white", 0.35),
-            ("beige", "brown", 0.35),
-            ("red", "pink", 0.3),
-            ("red", "orange", 0.3),
-            ("orange", "yellow", 0.3),
-            ("purple", "pink", 0.3),
-            ("grey", "black", 0.2),
-            ("grey", "white", 0.2),
-            ("navy", "black", 0.25),
-            ("dark brown", "black", 0.25),
-        ],
+        Attribute::Colour => &[],
         Attribute::Shape => &[("rectangular", "square", 0.5), ("low", "rectangular", 0.2)],
         Attribute::Size => &[("small", "medium", 0.5), ("medium", "large", 0.5)],
         Attribute::Material => &[
@@ -112,7 +108,12 @@ pub fn attribute_agreement(
             reason: format!("{name} unknown"),
         };
     }
-    if let Some(bad) = seen.iter().find(|s| excluded.contains(s)) {
+    let is_excluded = |s: &&str| {
+        excluded
+            .iter()
+            .any(|x| value_closeness(attribute, s, x) >= EXCLUDED_CLOSENESS)
+    };
+    if let Some(bad) = seen.iter().find(|s| is_excluded(s)) {
         return AttributeAgreement {
             attribute,
             agreement: 0.0,
@@ -278,8 +279,12 @@ mod tests {
         let t = TargetFacts::default().with(Fact::new(Attribute::Colour, "blue"));
         let navy = TargetFacts::default().with(Fact::new(Attribute::Colour, "navy"));
         let (s, reason) = similarity(&navy, &t);
-        assert!((s - 0.7).abs() < 1e-6);
+        assert!(s > 0.1 && s < 0.9, "{s}");
         assert!(reason.contains("close"));
+        let red = TargetFacts::default().with(Fact::new(Attribute::Colour, "red"));
+        assert!(similarity(&red, &t).0 < s);
+        let cobalt = TargetFacts::default().with(Fact::new(Attribute::Colour, "cobalt"));
+        assert!(similarity(&cobalt, &t).0 > s);
         // Multi-valued target colours take the best pair.
         let wg = TargetFacts::default()
             .with(Fact::new(Attribute::Colour, "white"))

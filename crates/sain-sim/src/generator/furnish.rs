@@ -598,7 +598,9 @@ impl Furnisher {
 
     /// Colours, annotations and solids of every object, added to `builder`.
     pub(super) fn finish(&self, builder: &mut HouseBuilder) {
+        let seed = builder.seed();
         for (i, p) in self.objects.iter().enumerate() {
+            let base_paint = instance_paint(p.attrs.colour.rgb(), seed, i);
             let Some(room) = self.rooms.get(p.room) else {
                 continue;
             };
@@ -623,6 +625,7 @@ impl Furnisher {
                 category: p.category,
                 room_type: room.room_type,
                 colour: p.attrs.colour,
+                paint: Some(scale(base_paint, p.shade)),
                 texture: p.attrs.texture,
                 material: p.attrs.material,
                 shape: p.attrs.shape,
@@ -636,7 +639,7 @@ impl Furnisher {
                 .iter()
                 .map(|(prism, tint)| Solid {
                     prism: *prism,
-                    rgb: part_rgb(p.category, &p.attrs, p.shade, *tint),
+                    rgb: part_rgb(p.category, &p.attrs, base_paint, p.shade, *tint),
                     texture: if *tint == Tint::Primary {
                         p.attrs.texture
                     } else {
@@ -654,9 +657,40 @@ fn scale(rgb: [u8; 3], f: f64) -> [u8; 3] {
     rgb.map(|c| (c as f64 * f).round().clamp(0.0, 255.0) as u8)
 }
 
-/// The colour of a part from the object's attributes.
-fn part_rgb(category: Category, attrs: &Attributes, shade: f64, tint: Tint) -> [u8; 3] {
-    let primary = attrs.colour.rgb();
+/// Largest change of an instance's paint from its catalogue colour: lightness (L*), chroma
+/// (relative) and hue (degrees). Two "red" chairs are seldom the same red.
+const PAINT_JITTER: (f32, f32, f32) = (5.0, 0.15, 8.0);
+
+/// The paint of object `index` of the house built from `seed`: its catalogue colour `reference`
+/// varied in CIELAB by [`PAINT_JITTER`], from a stream of its own (so the rest of the house is
+/// drawn as without it).
+fn instance_paint(reference: [u8; 3], seed: u64, index: usize) -> [u8; 3] {
+    use rand::SeedableRng;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(
+        seed ^ 0x7061_696e_7400_0000 ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15),
+    );
+    let (dl, dc, dh) = PAINT_JITTER;
+    let lab = sain_types::LabColour::from_srgb8(reference);
+    let hue = rng.random_range(-dh..=dh).to_radians();
+    let (sin, cos) = hue.sin_cos();
+    let chroma = 1.0 + rng.random_range(-dc..=dc);
+    sain_types::LabColour {
+        l: (lab.l + rng.random_range(-dl..=dl)).clamp(0.0, 100.0),
+        a: (lab.a * cos - lab.b * sin) * chroma,
+        b: (lab.a * sin + lab.b * cos) * chroma,
+    }
+    .to_srgb8()
+}
+
+/// The colour of a part from the object's attributes and the paint of its main surface
+/// (`primary`, before the instance's `shade`).
+fn part_rgb(
+    category: Category,
+    attrs: &Attributes,
+    primary: [u8; 3],
+    shade: f64,
+    tint: Tint,
+) -> [u8; 3] {
     match tint {
         Tint::Primary => scale(primary, shade),
         Tint::Dark => scale(primary, 0.62 * shade),

@@ -714,15 +714,14 @@ mod tests {
                         || h.objects.iter().filter(|p| p.room == o.room).count() == 1
                 );
                 assert!(o.parts.len() >= 2, "{}", a.caption);
-                let primary = a.colour.rgb();
-                assert!(o
-                    .parts
-                    .iter()
-                    .any(|p| p
-                        .rgb
-                        .iter()
-                        .zip(primary)
-                        .all(|(c, r)| (*c as i32 - r as i32).abs() <= 22)));
+                // The main surface is painted with the annotation's paint, which stays near
+                // the catalogue colour.
+                let paint = a.paint_rgb();
+                assert!(a.paint.is_some());
+                assert!(o.parts.iter().any(|p| p.rgb == paint), "{}", a.caption);
+                let reference = sain_types::LabColour::from_srgb8(a.colour.rgb());
+                let de = sain_types::LabColour::from_srgb8(paint).delta_e_2000(reference);
+                assert!(de < 12.0, "{:?} painted {paint:?}: {de}", a.colour);
                 if a.category == Category::Sink && room.room_type == RoomType::Kitchen {
                     assert_eq!(
                         a.shape,

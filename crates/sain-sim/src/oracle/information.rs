@@ -10,6 +10,7 @@
 
 use rand::Rng;
 
+use super::colour_names::name_colour;
 use super::phrasing::{capitalise, chance, join_list, pick, pick_index, with_article};
 use super::text::{contains_any, mentioned_values, starts_with, tokens, without_leading_fillers};
 use super::words::{FrameStyle, ValueKind, WordTables};
@@ -385,7 +386,11 @@ impl Facts<'_> {
         )
     }
     fn colour<R: Rng>(&self, rng: &mut R) -> String {
-        self.say(ValueKind::Colour, self.object.annotation.colour.name(), rng)
+        self.colour_of(self.object, rng)
+    }
+    /// The survey name of an object's paint, as this table's speaker names colours.
+    fn colour_of<R: Rng>(&self, object: &Object, rng: &mut R) -> String {
+        name_colour(object.annotation.paint_rgb(), self.words.colour_habit, rng).to_string()
     }
     fn material<R: Rng>(&self, rng: &mut R) -> String {
         self.say(
@@ -434,7 +439,7 @@ impl Facts<'_> {
                 let noun = self.say(ValueKind::Category, category.name(), rng);
                 match self.nearest_other(*category) {
                     Some(o) if chance(rng, 0.6) => {
-                        let colour = self.say(ValueKind::Colour, o.annotation.colour.name(), rng);
+                        let colour = self.colour_of(o, rng);
                         with_article(&format!("{colour} {noun}"))
                     }
                     _ => with_article(&noun),
@@ -871,7 +876,10 @@ fn caption_phrase<R: Rng>(f: &Facts, rng: &mut R) -> Option<String> {
     values.sort_by_key(|(_, _, spoken)| std::cmp::Reverse(spoken.len()));
     for (kind, name, spoken) in values {
         if let Some(at) = find_word(&text, spoken) {
-            let word = f.say(kind, name, rng);
+            let word = match kind {
+                ValueKind::Colour => f.colour(rng),
+                _ => f.say(kind, name, rng),
+            };
             text.replace_range(at..at + spoken.len(), &word);
         }
     }
@@ -944,6 +952,15 @@ mod tests {
     /// (or by its name), as whole words.
     fn says(text: &str, value: &str) -> bool {
         let lower = text.to_lowercase();
+        if let Some(colour) = Colour::from_name(value) {
+            // Colours: a survey name that fits the catalogue colour's reference paint.
+            return crate::oracle::colour_names::fitting_names(
+                colour.rgb(),
+                crate::oracle::colour_names::NamingHabit::PLAIN,
+            )
+            .iter()
+            .any(|(c, _)| find_word(&lower, c.name).is_some());
+        }
         let mut words: Vec<&str> = WordTables::of(Phrasing::Default)
             .all_words()
             .into_iter()

@@ -43,6 +43,7 @@
 
 mod answerer;
 mod classify;
+pub mod colour_names;
 mod config;
 mod disambiguation;
 mod information;

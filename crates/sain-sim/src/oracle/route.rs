@@ -162,7 +162,7 @@ fn landmark_phrase<R: Rng>(
     rng: &mut R,
 ) -> String {
     let adjective = if by_colour {
-        words.word(ValueKind::Colour, landmark.colour.name(), rng)
+        super::colour_names::name_colour(landmark.paint_rgb, words.colour_habit, rng).to_string()
     } else {
         words.word(ValueKind::Material, landmark.material.name(), rng)
     };
@@ -285,7 +285,8 @@ fn join_clauses<R: Rng>(clauses: &[String], rng: &mut R) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catalogue::RoomType;
+    use crate::catalogue::{Colour, RoomType};
+    use crate::oracle::colour_names::NamingHabit;
     use crate::oracle::config::OracleConfig;
     use crate::oracle::route_plan::plan_route;
     use crate::oracle::test_scenes::two_chairs;
@@ -331,6 +332,13 @@ mod tests {
 
     /// Whether `text` contains one of the default table's words for the value `name`.
     fn names_value(text: &str, kind: ValueKind, name: &str) -> bool {
+        if kind == ValueKind::Colour {
+            // A survey name that fits the catalogue colour's reference paint.
+            let rgb = Colour::from_name(name).map_or([0; 3], Colour::rgb);
+            return crate::oracle::colour_names::fitting_names(rgb, NamingHabit::PLAIN)
+                .iter()
+                .any(|(c, _)| text.contains(c.name));
+        }
         default_words()
             .words_for(kind, name)
             .iter()

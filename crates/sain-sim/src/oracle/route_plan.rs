@@ -78,8 +78,10 @@ pub(crate) struct Landmark {
     pub id: ObjectId,
     /// Its category.
     pub category: Category,
-    /// Its colour.
+    /// Its colour bin.
     pub colour: Colour,
+    /// The sRGB paint of its main surface.
+    pub paint_rgb: [u8; 3],
     /// Its material.
     pub material: Material,
 }
@@ -247,6 +249,7 @@ pub(crate) fn nearest_landmark(
             id: o.id,
             category: o.annotation.category,
             colour: o.annotation.colour,
+            paint_rgb: o.annotation.paint_rgb(),
             material: o.annotation.material,
         })
 }

@@ -91,12 +91,28 @@ fn phrases() -> Vec<Phrase> {
             push(kind, name, word);
         }
     }
+    // Colour names come from the survey; canonical when they contain a catalogue colour.
+    for named in super::colour_names::survey() {
+        let catalogue = Colour::ALL
+            .iter()
+            .find(|c| contains_run(&words_of(named.name), &words_of(c.name())))
+            .map_or("", |c| c.name());
+        push(ValueKind::Colour, catalogue, named.name);
+    }
     out.sort_by_key(|p| std::cmp::Reverse(p.tokens.len()));
     out
 }
 
 /// Counts the attribute words of `answers` (see the module docs).
 pub fn count_attribute_words<S: AsRef<str>>(answers: &[S]) -> AttributeWordCount {
+    count_words_of_kinds(answers, &ValueKind::ATTRIBUTES)
+}
+
+/// Counts the words of `answers` that name values of `kinds`.
+pub fn count_words_of_kinds<S: AsRef<str>>(
+    answers: &[S],
+    kinds: &[ValueKind],
+) -> AttributeWordCount {
     let phrases = phrases();
     let mut count = AttributeWordCount::default();
     for answer in answers {
@@ -106,7 +122,7 @@ pub fn count_attribute_words<S: AsRef<str>>(answers: &[S]) -> AttributeWordCount
             let rest = tokens.get(i..).unwrap_or(&[]);
             match phrases.iter().find(|p| rest.starts_with(&p.tokens)) {
                 Some(p) => {
-                    if ValueKind::ATTRIBUTES.contains(&p.kind) {
+                    if kinds.contains(&p.kind) {
                         count.total += 1;
                         count.canonical += usize::from(p.canonical);
                     }
@@ -192,23 +208,28 @@ mod tests {
 
     #[test]
     fn most_attribute_words_of_the_oracle_are_its_own() {
+        // Colours are named from the xkcd survey, whose common names include the basic terms
+        // the catalogue also uses ("red", "navy blue"); `colour_names` tests their variety.
+        let not_colours: Vec<ValueKind> = ValueKind::ATTRIBUTES
+            .into_iter()
+            .filter(|k| *k != ValueKind::Colour)
+            .collect();
         let mut default = AttributeWordCount::default();
         let mut alternate = AttributeWordCount::default();
         for seed in [3u64, 17] {
             let house = Arc::new(generate_house(seed, &GeneratorConfig::default()).unwrap());
-            let a =
-                count_attribute_words(&sample_information_answers(&house, Phrasing::Default, 2));
-            let b = count_attribute_words(&sample_information_answers(
-                &house,
-                Phrasing::TestAlternate,
-                2,
-            ));
-            default.total += a.total;
-            default.canonical += a.canonical;
-            alternate.total += b.total;
-            alternate.canonical += b.canonical;
+            let plain = sample_information_answers(&house, Phrasing::Default, 2);
+            let a = count_words_of_kinds(&plain, &not_colours);
+            let b = count_words_of_kinds(
+                &sample_information_answers(&house, Phrasing::TestAlternate, 2),
+                &not_colours,
+            );
+            for (sum, part) in [(&mut default, a), (&mut alternate, b)] {
+                sum.total += part.total;
+                sum.canonical += part.canonical;
+            }
         }
-        assert!(default.total > 500, "{default:?}");
+        assert!(default.total > 400, "{default:?}");
         let share = default.canonical_share().unwrap();
         println!("default phrasing: {default:?}, canonical share {share:.3}");
         assert!(share < 0.33, "canonical share {share:.3} ({default:?})");

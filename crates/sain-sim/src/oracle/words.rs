@@ -2,8 +2,9 @@
 //!
 //! Written for the oracle alone (the agent side has its own, independently written lexicon):
 //! each catalogue value, keyed by its catalogue name, maps to the words a person might use
-//! for it: synonyms ("couch"), near-colours ("navy", "charcoal", "off-white"), material
-//! names ("oak", "timber"). A value the table has no entry for (a catalogue value added
+//! for it: synonyms ("couch"), material names ("oak", "timber"). Colours are not here: the
+//! oracle names an object's paint from a published survey of colour names
+//! ([`super::colour_names`]), each table with its own naming habit. A value the table has no entry for (a catalogue value added
 //! later) is spoken by its plain catalogue name. Two tables exist: [`Phrasing::Default`],
 //! the benchmark's, and [`Phrasing::TestAlternate`], a second one with other synonyms and
 //! sentence frames that tests use to check that the agent's parser is not tuned to the first.
@@ -11,6 +12,7 @@
 use rand::Rng;
 use serde::{Deserialize, Serialize};
 
+use super::colour_names::NamingHabit;
 use super::phrasing::pick;
 
 /// Which phrasing table the oracle speaks with.
@@ -71,7 +73,8 @@ pub(crate) enum FrameStyle {
 /// One phrasing table.
 #[derive(Debug)]
 pub(crate) struct WordTables {
-    colours: WordTable,
+    /// How colours are named (from the survey, [`super::colour_names`]).
+    pub(crate) colour_habit: NamingHabit,
     materials: WordTable,
     textures: WordTable,
     shapes: WordTable,
@@ -95,7 +98,7 @@ impl WordTables {
 
     fn table(&self, kind: ValueKind) -> WordTable {
         match kind {
-            ValueKind::Colour => self.colours,
+            ValueKind::Colour => &[],
             ValueKind::Material => self.materials,
             ValueKind::Texture => self.textures,
             ValueKind::Shape => self.shapes,
@@ -148,92 +151,7 @@ impl WordTables {
 }
 
 static DEFAULT_TABLES: WordTables = WordTables {
-    colours: &[
-        ("white", &["white", "off-white", "ivory", "chalk", "pearl"]),
-        ("black", &["black", "ebony", "onyx", "jet black", "raven"]),
-        (
-            "grey",
-            &["grey", "gray", "charcoal", "slate", "graphite", "dove grey"],
-        ),
-        (
-            "brown",
-            &[
-                "brown",
-                "chestnut",
-                "caramel",
-                "light brown",
-                "hazel",
-                "coffee-coloured",
-            ],
-        ),
-        (
-            "dark brown",
-            &[
-                "dark brown",
-                "chocolate",
-                "espresso",
-                "mahogany",
-                "deep brown",
-            ],
-        ),
-        (
-            "beige",
-            &["beige", "cream", "sand", "taupe", "oatmeal", "khaki"],
-        ),
-        (
-            "red",
-            &[
-                "red",
-                "crimson",
-                "scarlet",
-                "brick red",
-                "cherry red",
-                "burgundy",
-            ],
-        ),
-        (
-            "blue",
-            &[
-                "blue",
-                "sky blue",
-                "cobalt",
-                "azure",
-                "cornflower blue",
-                "royal blue",
-            ],
-        ),
-        (
-            "navy",
-            &[
-                "navy",
-                "navy blue",
-                "dark blue",
-                "midnight blue",
-                "ink blue",
-            ],
-        ),
-        (
-            "green",
-            &["green", "olive", "sage", "forest green", "emerald", "moss"],
-        ),
-        (
-            "yellow",
-            &["yellow", "mustard", "lemon", "golden", "butter yellow"],
-        ),
-        (
-            "orange",
-            &["orange", "tangerine", "burnt orange", "rust", "pumpkin"],
-        ),
-        ("pink", &["pink", "rose", "blush", "salmon", "dusty rose"]),
-        (
-            "purple",
-            &["purple", "violet", "plum", "lavender", "aubergine"],
-        ),
-        (
-            "silver",
-            &["silver", "silvery", "chrome", "platinum", "pewter"],
-        ),
-    ],
+    colour_habit: NamingHabit::PLAIN,
     materials: &[
         (
             "wood",
@@ -382,55 +300,7 @@ static DEFAULT_TABLES: WordTables = WordTables {
 };
 
 static ALTERNATE_TABLES: WordTables = WordTables {
-    colours: &[
-        (
-            "white",
-            &["snow-white", "bright white", "eggshell", "milky white"],
-        ),
-        ("black", &["pitch black", "coal", "obsidian", "ebony black"]),
-        ("grey", &["light gray", "smoky grey", "gunmetal", "ash"]),
-        ("brown", &["nut brown", "cinnamon", "toffee", "mid brown"]),
-        (
-            "dark brown",
-            &[
-                "chocolate brown",
-                "walnut brown",
-                "coffee brown",
-                "deep chocolate",
-            ],
-        ),
-        (
-            "beige",
-            &["ecru", "sandy", "biscuit", "stone-coloured beige", "tan"],
-        ),
-        (
-            "red",
-            &["ruby", "tomato red", "wine red", "fire-engine red"],
-        ),
-        (
-            "blue",
-            &["light blue", "denim blue", "baby blue", "cerulean"],
-        ),
-        ("navy", &["deep navy", "marine blue", "midnight", "indigo"]),
-        (
-            "green",
-            &["lime green", "bottle green", "pea green", "jade"],
-        ),
-        (
-            "yellow",
-            &["sunflower yellow", "canary yellow", "ochre", "gold"],
-        ),
-        (
-            "orange",
-            &["coral orange", "apricot", "copper orange", "amber"],
-        ),
-        ("pink", &["hot pink", "baby pink", "fuchsia", "candy pink"]),
-        ("purple", &["lilac", "mauve", "grape purple", "deep violet"]),
-        (
-            "silver",
-            &["chrome-coloured", "nickel", "brushed silver", "quicksilver"],
-        ),
-    ],
+    colour_habit: NamingHabit::SPECIFIC,
     materials: &[
         (
             "wood",
@@ -510,7 +380,7 @@ static ALTERNATE_TABLES: WordTables = WordTables {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::catalogue::{Category, Colour, Material, RoomType, Shape, SizeClass, Texture};
+    use crate::catalogue::{Category, Material, RoomType, Shape, SizeClass, Texture};
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
@@ -520,9 +390,6 @@ mod tests {
         let check = |kind, name: &str| {
             assert!(!t.words_for(kind, name).is_empty(), "{kind:?} {name}");
         };
-        Colour::ALL
-            .iter()
-            .for_each(|c| check(ValueKind::Colour, c.name()));
         Material::ALL
             .iter()
             .for_each(|c| check(ValueKind::Material, c.name()));

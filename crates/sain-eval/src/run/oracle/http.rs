@@ -65,7 +65,10 @@ pub fn annotation_facts(annotation: &Annotation) -> String {
     [
         ("category", annotation.category.name().to_string()),
         ("room", annotation.room_type.name().to_string()),
-        ("colour", annotation.colour.name().to_string()),
+        (
+            "colour",
+            sain_sim::oracle::colour_names::usual_name(annotation.paint_rgb()).to_string(),
+        ),
         ("texture", annotation.texture.name().to_string()),
         ("material", annotation.material.name().to_string()),
         ("shape", annotation.shape.name().to_string()),

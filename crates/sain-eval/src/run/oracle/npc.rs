@@ -94,7 +94,10 @@ Question: {question}"
 pub fn goal_facts(annotation: &Annotation) -> String {
     let mut lines = vec![format!("room: {}", annotation.room_type.name())];
     let attributes = [
-        ("colour", annotation.colour.name().to_string()),
+        (
+            "colour",
+            sain_sim::oracle::colour_names::usual_name(annotation.paint_rgb()).to_string(),
+        ),
         ("texture", annotation.texture.name().to_string()),
         ("material", annotation.material.name().to_string()),
         ("shape", annotation.shape.name().to_string()),
