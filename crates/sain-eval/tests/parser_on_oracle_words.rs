@@ -45,7 +45,7 @@ fn right(attribute: Attribute, value: &str, a: &Annotation) -> bool {
 }
 
 /// Right / asked per attribute for one phrasing table.
-fn decoding_rates(phrasing: Phrasing) -> BTreeMap<&'static str, (usize, usize)> {
+fn decoding_rates(phrasing: Phrasing) -> (BTreeMap<&'static str, (usize, usize)>, Vec<String>) {
     let language = BuiltinLanguage::new();
     let context = OracleContext {
         agent_pose: Pose2::new(DVec2::ZERO, 0.0),
@@ -54,6 +54,7 @@ fn decoding_rates(phrasing: Phrasing) -> BTreeMap<&'static str, (usize, usize)> 
         target_visible_pixels: 0,
     };
     let mut rates: BTreeMap<&'static str, (usize, usize)> = BTreeMap::new();
+    let mut missed_colours = Vec::new();
     for seed in [3u64, 17, 29] {
         let house = Arc::new(generate_house(seed, &GeneratorConfig::default()).unwrap());
         for object in house.objects.iter().take(40) {
@@ -67,24 +68,29 @@ fn decoding_rates(phrasing: Phrasing) -> BTreeMap<&'static str, (usize, usize)> 
                 let answer = oracle.answer(question, &context).text;
                 let facts = language
                     .answer_to_facts(&AnswerToFactsRequest {
-                        answer,
+                        answer: answer.clone(),
                         question: Some(question.to_string()),
                         category: Some(a.category.name().to_string()),
                     })
                     .unwrap();
+                let hit = facts.values(attribute).any(|v| right(attribute, v, a));
+                if !hit && attribute == Attribute::Colour {
+                    let read: Vec<&str> = facts.values(attribute).collect();
+                    missed_colours.push(format!("{answer:?} read as {read:?}"));
+                }
                 let slot = rates.entry(attribute.name()).or_default();
-                slot.0 += usize::from(facts.values(attribute).any(|v| right(attribute, v, a)));
+                slot.0 += usize::from(hit);
                 slot.1 += 1;
             }
         }
     }
-    rates
+    (rates, missed_colours)
 }
 
 #[test]
 fn the_parser_decodes_the_oracles_words() {
     for phrasing in [Phrasing::Default, Phrasing::TestAlternate] {
-        let rates = decoding_rates(phrasing);
+        let (rates, missed_colours) = decoding_rates(phrasing);
         let (right, asked) = rates.values().fold((0, 0), |(r, n), (a, b)| (r + a, n + b));
         let overall = right as f64 / asked as f64;
         println!("oracle words ({phrasing:?}): {overall:.3} ({right} of {asked})");
@@ -93,6 +99,9 @@ fn the_parser_decodes_the_oracles_words() {
                 "  {attribute:<10} {:.3} ({r} of {n})",
                 *r as f64 / *n as f64
             );
+        }
+        for m in missed_colours.iter().take(8) {
+            println!("  colour missed: {m}");
         }
         assert!(asked >= 600, "{asked}");
         assert!(overall > 0.93, "{phrasing:?}: {overall:.3}");
