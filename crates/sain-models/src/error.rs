@@ -1,5 +1,6 @@
 //! The one error type of every model operation, and how callers fall back to "unknown".
 
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::ops::Operation;
@@ -74,7 +75,52 @@ pub enum ModelError {
     },
 }
 
+/// The variant of a [`ModelError`], without its details: what callers branch on and
+/// records count.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ModelErrorKind {
+    /// [`ModelError::Unreachable`].
+    Unreachable,
+    /// [`ModelError::Timeout`].
+    Timeout,
+    /// [`ModelError::Http`].
+    Http,
+    /// [`ModelError::MalformedResponse`].
+    MalformedResponse,
+    /// [`ModelError::NoLogprobs`].
+    NoLogprobs,
+    /// [`ModelError::Unparseable`].
+    Unparseable,
+    /// [`ModelError::Unsupported`].
+    Unsupported,
+    /// [`ModelError::OutOfRange`].
+    OutOfRange,
+    /// [`ModelError::InvalidInput`].
+    InvalidInput,
+}
+
 impl ModelError {
+    /// The variant, without its details.
+    ///
+    /// ```
+    /// use sain_models::{ModelError, ModelErrorKind};
+    /// assert_eq!(ModelError::Timeout { after_ms: 10 }.kind(), ModelErrorKind::Timeout);
+    /// ```
+    pub fn kind(&self) -> ModelErrorKind {
+        match self {
+            ModelError::Unreachable { .. } => ModelErrorKind::Unreachable,
+            ModelError::Timeout { .. } => ModelErrorKind::Timeout,
+            ModelError::Http { .. } => ModelErrorKind::Http,
+            ModelError::MalformedResponse { .. } => ModelErrorKind::MalformedResponse,
+            ModelError::NoLogprobs { .. } => ModelErrorKind::NoLogprobs,
+            ModelError::Unparseable { .. } => ModelErrorKind::Unparseable,
+            ModelError::Unsupported { .. } => ModelErrorKind::Unsupported,
+            ModelError::OutOfRange { .. } => ModelErrorKind::OutOfRange,
+            ModelError::InvalidInput { .. } => ModelErrorKind::InvalidInput,
+        }
+    }
+
     /// Builds [`ModelError::InvalidInput`].
     pub fn invalid_input(detail: impl Into<String>) -> Self {
         ModelError::InvalidInput {

@@ -3,7 +3,8 @@
 //! - [`ops`]: the three object-safe traits [`Perception`], [`Vlm`] and [`Language`] and their
 //!   typed, serde-serialisable inputs and outputs; [`Operation`] names each method.
 //! - [`types`]: frames, pixel boxes, masks and [`TargetFacts`].
-//! - [`error`]: [`ModelError`], and [`ModelResultExt`] to treat a failure as "unknown".
+//! - [`error`]: [`ModelError`] (its variant as a [`ModelErrorKind`]), and [`ModelResultExt`] to
+//!   treat a failure as "unknown".
 //!
 //! This crate depends on `sain-types` only; the built-in perception that reads the world's
 //! ground truth lives in `sain-perception-sim`.
@@ -21,7 +22,7 @@ pub mod verification;
 
 pub use builtin::BuiltinLanguage;
 pub use cost::{CostMeter, CostSnapshot, Counted, OperationCost, TokenUsage};
-pub use error::{ModelError, ModelResultExt};
+pub use error::{ModelError, ModelErrorKind, ModelResultExt};
 pub use gate::{gate, AnswerProbabilities, GateConfig, GateDecision, GateError};
 pub use guard::{GuardConfig, Guarded};
 pub use ops::*;

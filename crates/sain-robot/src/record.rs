@@ -1,7 +1,7 @@
 //! What a robot or bag run keeps of each step: the decision, where it was taken, and the
 //! episode log that the video and timeline recorders read.
 
-use sain_core::agent::{SainAgent, StepTrace};
+use sain_core::agent::{ModelFailure, SainAgent, StepTrace};
 use sain_eval::run::agent_run::StepView;
 use sain_sim::world::{DialogueTurn, EpisodeLog};
 use sain_types::{Action, Observation, Pose2};
@@ -26,8 +26,8 @@ pub struct StepRecord {
     pub motion: Option<&'static str>,
     /// Wall time of the agent's step, milliseconds.
     pub agent_ms: f64,
-    /// Model errors of the step.
-    pub model_errors: Vec<String>,
+    /// Model errors of the step (each written as its text).
+    pub model_errors: Vec<ModelFailure>,
 }
 
 /// Why a run ended.

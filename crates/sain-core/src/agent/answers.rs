@@ -11,14 +11,14 @@
 //!   and the stated heading; a failed parse is "no intent" (no hints, no heading).
 
 use glam::DVec2;
-use sain_models::{CandidateLabel, ModelSet, RouteIntentRequest};
+use sain_models::{CandidateLabel, ModelSet, Operation, RouteIntentRequest};
 use sain_types::{Observation, QuestionKind};
 
 use super::config::AgentConfig;
 use super::dialogue::{label_of_yes_no, AwaitingAnswer};
 use super::episode::Episode;
 use super::route_fallback::{choose_route, heading_corridor, RouteChoice};
-use super::trace::AnswerEffect;
+use super::trace::{AnswerEffect, ModelFailure};
 use crate::maps::{ObstacleMap, TopologicalGraph};
 use crate::route::heading::{stated_heading, HEADING_PATH_ID};
 use crate::route::{ground_route_answer, RouteContext, RouteHints};
@@ -31,7 +31,7 @@ pub(super) fn compile_answer(
     question: &AwaitingAnswer,
     answer: &str,
     obs: &Observation,
-    errors: &mut Vec<String>,
+    errors: &mut Vec<ModelFailure>,
 ) -> Option<AnswerEffect> {
     match question.kind {
         QuestionKind::Information => {
@@ -39,7 +39,7 @@ pub(super) fn compile_answer(
                 ep.dialogue
                     .compile_information(models.language.as_ref(), &question.text, answer)
             {
-                errors.push(format!("answer_to_facts: {e}"));
+                errors.push(ModelFailure::new(Operation::AnswerToFacts, &e));
                 return None;
             }
             ep.rooms.relevance = None;
@@ -72,7 +72,7 @@ fn compile_route_answer(
     models: &ModelSet,
     answer: &str,
     obs: &Observation,
-    errors: &mut Vec<String>,
+    errors: &mut Vec<ModelFailure>,
 ) -> Option<AnswerEffect> {
     let pose = &obs.odom_pose;
     let Some(free) = ep.maps.obstacles.navigable_window(2) else {
@@ -97,7 +97,7 @@ fn compile_route_answer(
     }) {
         Ok(intent) => Some(intent),
         Err(e) => {
-            errors.push(format!("parse_route_intent: {e}"));
+            errors.push(ModelFailure::new(Operation::ParseRouteIntent, &e));
             None
         }
     };

@@ -8,11 +8,11 @@ use sain_models::ops::{
     DetectionRequest, MarkedRegion, RegionVerificationRequest, SegmentationRequest,
 };
 use sain_models::verification::{judge_directly, verify_candidate};
-use sain_models::{gate, CandidateLabel, FrameRef, ModelSet, TargetFacts};
+use sain_models::{gate, CandidateLabel, FrameRef, ModelSet, Operation, TargetFacts};
 use sain_types::{CameraIntrinsics, DepthImage, RgbImage};
 
 use super::config::{PerceptionConfig, Policy, VerifierKind};
-use super::trace::{ProposalTrace, VerificationTrace};
+use super::trace::{FailedOperation, ModelFailure, ProposalTrace, VerificationTrace};
 use crate::control::approach::nearest_floor_point;
 use crate::maps::{Detection, ObjectId, ObjectMap};
 
@@ -61,7 +61,7 @@ pub struct PerceptionReport {
     /// Verifications.
     pub verifications: Vec<VerificationTrace>,
     /// Failed model calls.
-    pub errors: Vec<String>,
+    pub errors: Vec<ModelFailure>,
     /// Candidates detected in this frame.
     pub seen: Vec<ObjectId>,
 }
@@ -131,7 +131,7 @@ impl CandidateTracker {
         let detections = match models.perception.detect(image, &request) {
             Ok(d) => d.detections,
             Err(e) => {
-                report.errors.push(format!("detect: {e}"));
+                report.errors.push(ModelFailure::new(Operation::Detect, &e));
                 return report;
             }
         };
@@ -145,7 +145,9 @@ impl CandidateTracker {
             {
                 Ok(s) => s.mask,
                 Err(e) => {
-                    report.errors.push(format!("segment: {e}"));
+                    report
+                        .errors
+                        .push(ModelFailure::new(Operation::Segment, &e));
                     continue;
                 }
             };
@@ -173,7 +175,9 @@ impl CandidateTracker {
                 ) {
                     Ok(a) => a,
                     Err(e) => {
-                        report.errors.push(format!("verify_region: {e}"));
+                        report
+                            .errors
+                            .push(ModelFailure::new(Operation::VerifyRegion, &e));
                         sain_models::ops::RegionVerification::unknown()
                     }
                 };
@@ -181,7 +185,7 @@ impl CandidateTracker {
                     Ok(decision) => decision,
                     Err(e) => {
                         // Not a probability distribution: the region stays unverified.
-                        report.errors.push(format!("verify_region: {e}"));
+                        report.errors.push(ModelFailure::gate(&e));
                         trace.gate_accepted = Some(false);
                         report.proposals.push(trace);
                         continue;
@@ -208,7 +212,7 @@ impl CandidateTracker {
                     continue;
                 }
                 Err(e) => {
-                    report.errors.push(format!("object map: {e}"));
+                    report.errors.push(ModelFailure::object_map(&e));
                     report.proposals.push(trace);
                     continue;
                 }
@@ -284,7 +288,7 @@ impl CandidateTracker {
         distance_m: Option<f64>,
         models: &ModelSet,
         config: &PerceptionConfig,
-        errors: &mut Vec<String>,
+        errors: &mut Vec<ModelFailure>,
     ) -> Option<VerificationTrace> {
         let (label, similarity, reason) = match config.verifier {
             VerifierKind::Similarity => match verify_candidate(
@@ -298,7 +302,7 @@ impl CandidateTracker {
             ) {
                 Ok(o) => (o.label, Some(o.similarity), o.refined_evidence),
                 Err(e) => {
-                    errors.push(format!("verification: {e}"));
+                    errors.push(ModelFailure::new(FailedOperation::Verification, &e));
                     return None;
                 }
             },
@@ -306,7 +310,7 @@ impl CandidateTracker {
             {
                 Ok((label, judgment)) => (label, None, format!("{:?}", judgment.verdict)),
                 Err(e) => {
-                    errors.push(format!("judge_candidate: {e}"));
+                    errors.push(ModelFailure::new(Operation::JudgeCandidate, &e));
                     return None;
                 }
             },

@@ -5,13 +5,14 @@
 use std::collections::BTreeMap;
 
 use sain_models::ops::{ImageTextScoreRequest, RoomLabelRequest, RoomRelevanceRequest};
-use sain_models::{FrameRef, ModelSet};
+use sain_models::{FrameRef, ModelSet, Operation};
 use sain_types::Observation;
 
 use super::candidates::{PerceptionFrame, PerceptionReport};
 use super::config::{AgentConfig, Policy};
 use super::episode::Episode;
 use super::sain_agent::AgentError;
+use super::trace::ModelFailure;
 use crate::maps::{DepthFrame, MapError, RoomId, RoomLabel};
 
 /// What the agent believes about the rooms: label votes per room and the rooms' relevance to
@@ -57,7 +58,7 @@ pub(super) fn integrate_frame(
         .image_text_score(image, request)
     {
         Ok(s) => Ok(s.score.clamp(0.0, 1.0)),
-        Err(e) => Err(format!("image_text_score: {e}")),
+        Err(e) => Err(ModelFailure::new(Operation::ImageTextScore, &e)),
     };
     let depth = DepthFrame {
         depth_m: &obs.depth_m,
@@ -124,7 +125,7 @@ fn integrate_maps(
     ep: &mut Episode,
     config: &AgentConfig,
     depth: &DepthFrame<'_>,
-    value: &Option<Result<f32, String>>,
+    value: &Option<Result<f32, ModelFailure>>,
 ) -> Result<(), MapError> {
     let value_score = value.as_ref().and_then(|v| v.as_ref().ok().copied());
     ep.maps
@@ -139,7 +140,7 @@ fn refresh_structure(
     config: &AgentConfig,
     models: &ModelSet,
     obs: &Observation,
-    errors: &mut Vec<String>,
+    errors: &mut Vec<ModelFailure>,
 ) -> Result<(), MapError> {
     ep.steps_since_refresh = 0;
     if ep
@@ -184,7 +185,7 @@ fn refresh_structure(
                         ep.maps.rooms.set_label(room, label)?;
                     }
                 }
-                Err(e) => errors.push(format!("label_room: {e}")),
+                Err(e) => errors.push(ModelFailure::new(Operation::LabelRoom, &e)),
             }
         }
     }
@@ -204,7 +205,7 @@ fn refresh_structure(
                             .collect(),
                     )
                 }
-                Err(e) => errors.push(format!("room_relevance: {e}")),
+                Err(e) => errors.push(ModelFailure::new(Operation::RoomRelevance, &e)),
             }
         }
     }
@@ -269,7 +270,7 @@ mod tests {
         }
     }
 
-    fn report_of(models: &ModelSet) -> Vec<String> {
+    fn report_of(models: &ModelSet) -> Vec<ModelFailure> {
         let config = AgentConfig::default();
         let mut ep = Episode::new(&config, Some("chair".into())).unwrap();
         integrate_frame(&mut ep, &config, models, &blank_observation(0))
@@ -280,12 +281,9 @@ mod tests {
     #[test]
     fn a_score_asked_for_beside_detection_gives_the_report_of_one_asked_for_first() {
         let sequential = report_of(&language_only());
-        assert_eq!(sequential.len(), 2, "{sequential:?}");
-        assert!(sequential[0].starts_with("detect: "), "{sequential:?}");
-        assert!(
-            sequential[1].starts_with("image_text_score: "),
-            "{sequential:?}"
-        );
+        let operations: Vec<String> = sequential.iter().map(|f| f.operation.to_string()).collect();
+        assert_eq!(operations, ["detect", "image_text_score"], "{sequential:?}");
+        assert!(sequential[0].to_string().starts_with("detect: "));
         let beside = Arc::new(NoVisionBeside::default());
         let models = ModelSet::new(
             Arc::clone(&beside) as Arc<dyn Perception>,

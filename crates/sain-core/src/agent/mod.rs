@@ -48,7 +48,7 @@ pub use dialogue::QuestionMarker;
 pub use sain_agent::{
     AgentError, AgentMaps, AgentStep, SainAgent, MAX_ANSWER_CHARS, MAX_INSTRUCTION_CHARS,
 };
-pub use trace::{Phase, StepTrace};
+pub use trace::{FailedOperation, ModelFailure, Phase, StepTrace};
 pub use variants::{
     apply_variant, find_variant, variant_config, UnknownVariant, Variant, VARIANTS,
 };

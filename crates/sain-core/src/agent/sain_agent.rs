@@ -2,7 +2,7 @@
 
 use glam::DVec2;
 use sain_models::ops::AnswerToFactsRequest;
-use sain_models::ModelSet;
+use sain_models::{ModelSet, Operation};
 use sain_types::{Action, Observation, QuestionKind};
 
 use super::answers::compile_answer;
@@ -12,7 +12,7 @@ use super::episode::Episode;
 use super::execution::{choose_action, Executor};
 use super::frame_update::integrate_frame;
 use super::question_policy::{choose_question, QuestionPlan};
-use super::trace::{Phase, QuestionTrace, StepTrace};
+use super::trace::{ModelFailure, Phase, QuestionTrace, StepTrace};
 use crate::control::ControlError;
 use crate::maps::{
     GraphConfig, MapError, MapPipeline, ObjectId, ObjectMap, ObstacleMap, RoomMap,
@@ -351,7 +351,9 @@ impl SainAgent {
                     trace.action = action.clone();
                     return Ok(AgentStep { action, trace });
                 }
-                Err(e) => trace.model_errors.push(format!("phrase_question: {e}")),
+                Err(e) => trace
+                    .model_errors
+                    .push(ModelFailure::new(Operation::PhraseQuestion, &e)),
             }
         }
         // 5. Move.

@@ -1,11 +1,13 @@
 //! The typed trace of one agent step: what it saw, decided and why.
 
-use glam::DVec2;
-use sain_models::{CandidateLabel, PixelBox};
-use sain_types::{Action, QuestionKind};
-use serde::{Deserialize, Serialize};
+use std::fmt;
 
-use crate::maps::ObjectId;
+use glam::DVec2;
+use sain_models::{CandidateLabel, GateError, ModelError, ModelErrorKind, Operation, PixelBox};
+use sain_types::{Action, QuestionKind};
+use serde::{Deserialize, Serialize, Serializer};
+
+use crate::maps::{MapError, ObjectId};
 
 /// What the agent was doing when it chose its action.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -113,8 +115,111 @@ pub struct GoalTrace {
     pub candidate: Option<ObjectId>,
 }
 
+/// What failed in a step: one model operation, or a stage built on model output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum FailedOperation {
+    /// One model operation.
+    Model(Operation),
+    /// The similarity verification of a candidate: description, verification triples,
+    /// refinement and similarity in turn (the error does not say which of them failed).
+    Verification,
+    /// Adding a segmented detection to the object map.
+    ObjectMap,
+}
+
+impl FailedOperation {
+    /// The name a [`ModelFailure`]'s text starts with: the operation's snake-case name,
+    /// `verification` or `object map`.
+    pub fn name(self) -> &'static str {
+        match self {
+            FailedOperation::Model(operation) => operation.name(),
+            FailedOperation::Verification => "verification",
+            FailedOperation::ObjectMap => "object map",
+        }
+    }
+}
+
+impl From<Operation> for FailedOperation {
+    fn from(operation: Operation) -> Self {
+        FailedOperation::Model(operation)
+    }
+}
+
+impl fmt::Display for FailedOperation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A model call that failed in a step, and how; the step goes on without its result.
+///
+/// Written in traces as its text, `"{operation}: {message}"`:
+///
+/// ```
+/// use sain_core::agent::trace::ModelFailure;
+/// use sain_models::{ModelError, ModelErrorKind, Operation};
+/// let failure = ModelFailure::new(Operation::Detect, &ModelError::Timeout { after_ms: 10 });
+/// assert_eq!(failure.kind, ModelErrorKind::Timeout);
+/// assert_eq!(failure.to_string(), "detect: model server timed out after 10 ms");
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ModelFailure {
+    /// What failed.
+    pub operation: FailedOperation,
+    /// How: the model error's variant.
+    pub kind: ModelErrorKind,
+    /// The error's own text.
+    pub message: String,
+}
+
+impl ModelFailure {
+    /// A failed model operation (or verification).
+    pub fn new(operation: impl Into<FailedOperation>, error: &ModelError) -> Self {
+        Self {
+            operation: operation.into(),
+            kind: error.kind(),
+            message: error.to_string(),
+        }
+    }
+
+    /// Region verification log-probabilities that the entropy gate refused: model output out
+    /// of range.
+    pub fn gate(error: &GateError) -> Self {
+        Self {
+            operation: FailedOperation::Model(Operation::VerifyRegion),
+            kind: ModelErrorKind::OutOfRange,
+            message: error.to_string(),
+        }
+    }
+
+    /// A detection the object map refused (a mask or depth image of another size than the
+    /// frame's): input that cannot be processed.
+    pub fn object_map(error: &MapError) -> Self {
+        Self {
+            operation: FailedOperation::ObjectMap,
+            kind: ModelErrorKind::InvalidInput,
+            message: error.to_string(),
+        }
+    }
+}
+
+impl fmt::Display for ModelFailure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", self.operation, self.message)
+    }
+}
+
+impl Serialize for ModelFailure {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        serializer.collect_str(self)
+    }
+}
+
 /// The trace of one step.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// Serialised for trace files and Python (not read back: a [`ModelFailure`] is written as its
+/// text).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct StepTrace {
     /// The observation's counted-step index.
     pub step_index: u32,
@@ -137,7 +242,7 @@ pub struct StepTrace {
     /// Frontiers known this step.
     pub frontier_count: usize,
     /// Model calls that failed this step, with the error.
-    pub model_errors: Vec<String>,
+    pub model_errors: Vec<ModelFailure>,
     /// Times the heading fallback fired this step (0 or 1: a route answer's corridor along
     /// the stated heading instead of the matcher's choice, see
     /// [`crate::route::HeadingFallback`]).
