@@ -12,27 +12,61 @@
 
 use glam::DVec2;
 use sain_models::{CandidateLabel, ModelSet, Operation, RouteIntentRequest};
-use sain_types::{Observation, QuestionKind};
+use sain_types::{Pose2, QuestionKind};
 
+use super::candidates::CandidateTracker;
 use super::config::AgentConfig;
-use super::dialogue::{label_of_yes_no, AwaitingAnswer};
-use super::episode::Episode;
+use super::dialogue::{label_of_yes_no, AwaitingAnswer, DialogueState};
+use super::execution::Execution;
+use super::frame_update::RoomBeliefs;
 use super::route_fallback::{choose_route, heading_corridor, RouteChoice};
+use super::sain_agent::AgentMaps;
 use super::trace::{AnswerEffect, ModelFailure};
 use crate::maps::{ObstacleMap, TopologicalGraph};
 use crate::route::heading::{stated_heading, HEADING_PATH_ID};
 use crate::route::{ground_route_answer, RouteContext, RouteHints};
 
+/// What answer compilation works on: the parts of the episode an answer can change.
+pub(super) struct AnswerCompiler<'a> {
+    /// The maps and route memory: a route answer rebuilds the graph map and starts a route
+    /// session with its corridors.
+    pub maps: &'a mut AgentMaps,
+    /// The candidates: a disambiguation answer labels one.
+    pub candidates: &'a mut CandidateTracker,
+    /// The target facts an information answer merges into.
+    pub dialogue: &'a mut DialogueState,
+    /// Goals and the pending visit: a "no" ends the visit, a route session clears the goal.
+    pub execution: &'a mut Execution,
+    /// The room relevance, dropped when the facts change.
+    pub rooms: &'a mut RoomBeliefs,
+    /// Times the heading fallback fired in this episode.
+    pub heading_fallbacks: &'a mut u32,
+    /// Step at which the current route session started.
+    pub route_started_step: &'a mut u32,
+}
+
+/// An answer to compile: the question it answers, its text, and where and when the agent
+/// heard it.
+pub(super) struct HeardAnswer<'a> {
+    /// The question.
+    pub question: &'a AwaitingAnswer,
+    /// The answer.
+    pub text: &'a str,
+    /// The agent's pose, odometry frame.
+    pub pose: Pose2,
+    /// The observation's counted-step index.
+    pub step_index: u32,
+}
+
 /// Turns an answer into state: facts, a route session, or a candidate label.
 pub(super) fn compile_answer(
-    ep: &mut Episode,
+    ep: &mut AnswerCompiler<'_>,
     config: &AgentConfig,
     models: &ModelSet,
-    question: &AwaitingAnswer,
-    answer: &str,
-    obs: &Observation,
+    heard: &HeardAnswer<'_>,
     errors: &mut Vec<ModelFailure>,
 ) -> Option<AnswerEffect> {
+    let (question, answer) = (heard.question, heard.text);
     match question.kind {
         QuestionKind::Information => {
             if let Err(e) =
@@ -60,21 +94,20 @@ pub(super) fn compile_answer(
                 label,
             })
         }
-        QuestionKind::Route => compile_route_answer(ep, config, models, answer, obs, errors),
+        QuestionKind::Route => compile_route_answer(ep, config, models, heard, errors),
     }
 }
 
 /// Grounds a route answer and starts a route session on the chosen path (`None` only if the
 /// session store lost the session it just started).
 fn compile_route_answer(
-    ep: &mut Episode,
+    ep: &mut AnswerCompiler<'_>,
     config: &AgentConfig,
     models: &ModelSet,
-    answer: &str,
-    obs: &Observation,
+    heard: &HeardAnswer<'_>,
     errors: &mut Vec<ModelFailure>,
 ) -> Option<AnswerEffect> {
-    let pose = &obs.odom_pose;
+    let (pose, answer) = (&heard.pose, heard.text);
     let Some(free) = ep.maps.obstacles.navigable_window(2) else {
         return Some(AnswerEffect::RouteUngrounded {
             reason: "nothing explored yet".into(),
@@ -125,7 +158,7 @@ fn compile_route_answer(
     let (path, reason) = match choose_route(grounding, stated, config.route.heading_fallback) {
         RouteChoice::Matched { path, reason } => (path, reason),
         RouteChoice::AlongHeading { heading, reason } => {
-            ep.heading_fallbacks += 1;
+            *ep.heading_fallbacks += 1;
             (
                 heading_corridor(&heading, &ep.maps.obstacles, pose, &config.route),
                 reason,
@@ -137,7 +170,7 @@ fn compile_route_answer(
     };
     let path_id = (path.id != HEADING_PATH_ID).then_some(path.id.0);
     let id = ep.maps.route.start(path, &config.route);
-    ep.route_started_step = obs.step_index;
+    *ep.route_started_step = heard.step_index;
     let session = ep.maps.route.sessions().get(id.0 as usize)?;
     let corridor = session.corridor.centreline_in_odom_m.clone();
     let history = session.history_corridor.centreline_in_odom_m.clone();
@@ -178,6 +211,7 @@ fn unexplored_fraction(map: &ObstacleMap, centre_in_odom_m: DVec2, radius_m: f64
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::agent::episode::Episode;
     use crate::agent::execution::PendingVisit;
     use crate::agent::test_support::{blank_observation, language_only};
     use crate::maps::ObjectId;
@@ -195,14 +229,19 @@ mod tests {
     }
 
     fn compile(ep: &mut Episode, question: &AwaitingAnswer, answer: &str) -> Option<AnswerEffect> {
+        let obs = blank_observation(5);
+        let heard = HeardAnswer {
+            question,
+            text: answer,
+            pose: obs.odom_pose,
+            step_index: obs.step_index,
+        };
         let mut errors = Vec::new();
         compile_answer(
-            ep,
+            &mut ep.answer_compiler(),
             &AgentConfig::default(),
             &language_only(),
-            question,
-            answer,
-            &blank_observation(5),
+            &heard,
             &mut errors,
         )
     }

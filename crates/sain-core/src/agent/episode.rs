@@ -3,11 +3,12 @@
 use glam::DVec2;
 use sain_types::{Action, Pose2};
 
+use super::answers::AnswerCompiler;
 use super::candidates::CandidateTracker;
 use super::config::AgentConfig;
 use super::dialogue::DialogueState;
 use super::execution::Execution;
-use super::frame_update::RoomBeliefs;
+use super::frame_update::{FrameUpdater, RoomBeliefs};
 use super::motion::Motion;
 use super::sain_agent::{AgentError, AgentMaps};
 use crate::maps::{ObjectMap, ObstacleMap, RoomMap, ValueMap};
@@ -79,5 +80,29 @@ impl Episode {
             stopped: false,
             heading_fallbacks: 0,
         })
+    }
+
+    /// What answer compilation works on.
+    pub fn answer_compiler(&mut self) -> AnswerCompiler<'_> {
+        AnswerCompiler {
+            maps: &mut self.maps,
+            candidates: &mut self.candidates,
+            dialogue: &mut self.dialogue,
+            execution: &mut self.execution,
+            rooms: &mut self.rooms,
+            heading_fallbacks: &mut self.heading_fallbacks,
+            route_started_step: &mut self.route_started_step,
+        }
+    }
+
+    /// What a frame update works on.
+    pub fn frame_updater(&mut self) -> FrameUpdater<'_> {
+        FrameUpdater {
+            maps: &mut self.maps,
+            candidates: &mut self.candidates,
+            rooms: &mut self.rooms,
+            steps_since_refresh: &mut self.steps_since_refresh,
+            facts: &self.dialogue.facts,
+        }
     }
 }

@@ -5,13 +5,12 @@
 use std::collections::BTreeMap;
 
 use sain_models::ops::{ImageTextScoreRequest, RoomLabelRequest, RoomRelevanceRequest};
-use sain_models::{FrameRef, ModelSet, Operation};
+use sain_models::{FrameRef, ModelSet, Operation, TargetFacts};
 use sain_types::Observation;
 
-use super::candidates::{PerceptionFrame, PerceptionReport};
+use super::candidates::{CandidateTracker, PerceptionFrame, PerceptionReport};
 use super::config::{AgentConfig, Policy};
-use super::episode::Episode;
-use super::sain_agent::AgentError;
+use super::sain_agent::{AgentError, AgentMaps};
 use super::trace::ModelFailure;
 use crate::maps::{DepthFrame, MapError, RoomId, RoomLabel};
 
@@ -26,6 +25,21 @@ pub(super) struct RoomBeliefs {
     pub relevance: Option<Vec<(String, f64)>>,
 }
 
+/// What a frame update works on: the maps, the candidates, the room beliefs and the count of
+/// frames since the last refresh; the target facts it reads.
+pub(super) struct FrameUpdater<'a> {
+    /// The maps a frame goes into.
+    pub maps: &'a mut AgentMaps,
+    /// The object map and notes candidate perception updates.
+    pub candidates: &'a mut CandidateTracker,
+    /// Room label votes and relevance, updated at each refresh.
+    pub rooms: &'a mut RoomBeliefs,
+    /// Frames integrated since the graph and room maps were rebuilt.
+    pub steps_since_refresh: &'a mut u32,
+    /// The target facts (the category to detect, the verification's facts, room relevance).
+    pub facts: &'a TargetFacts,
+}
+
 /// Integrates a new frame into every map and runs candidate perception.
 ///
 /// The value map's image-text score and candidate perception (detection, segmentation,
@@ -36,7 +50,7 @@ pub(super) struct RoomBeliefs {
 /// then the maps, then candidate perception. Either way the report lists the errors in the
 /// same order (candidate perception's, then the score's).
 pub(super) fn integrate_frame(
-    ep: &mut Episode,
+    ep: &mut FrameUpdater<'_>,
     config: &AgentConfig,
     models: &ModelSet,
     obs: &Observation,
@@ -48,7 +62,7 @@ pub(super) fn integrate_frame(
     let image = FrameRef::new(&obs.rgb, obs.frame_id);
     // The value map's score of this frame (FBE keeps no value map; a failed call writes none).
     let value_request = (config.policy != Policy::Fbe).then(|| {
-        let category = ep.dialogue.facts.category.as_deref().unwrap_or("object");
+        let category = ep.facts.category.as_deref().unwrap_or("object");
         ImageTextScoreRequest {
             text: config.perception.value_prompt.replace("{c}", category),
         }
@@ -76,7 +90,7 @@ pub(super) fn integrate_frame(
     };
     let (mut report, value) =
         if value_request.is_some() && models.perception.scores_beside_detection() {
-            let (candidates, facts) = (&mut ep.candidates, &ep.dialogue.facts);
+            let (candidates, facts) = (&mut *ep.candidates, ep.facts);
             let (report, value) = std::thread::scope(|scope| {
                 let scored = value_request.as_ref().map(|request| {
                     std::thread::Builder::new()
@@ -96,25 +110,21 @@ pub(super) fn integrate_frame(
                 });
                 (report, value)
             });
-            integrate_maps(ep, config, &depth, &value).map_err(map_error)?;
+            integrate_maps(ep.maps, config, &depth, &value).map_err(map_error)?;
             (report, value)
         } else {
             let value = value_request.as_ref().map(score);
-            integrate_maps(ep, config, &depth, &value).map_err(map_error)?;
-            let report = ep.candidates.process(
-                &frame,
-                models,
-                config.policy,
-                &ep.dialogue.facts,
-                &config.perception,
-            );
+            integrate_maps(ep.maps, config, &depth, &value).map_err(map_error)?;
+            let report =
+                ep.candidates
+                    .process(&frame, models, config.policy, ep.facts, &config.perception);
             (report, value)
         };
     if let Some(Err(error)) = value {
         report.errors.push(error);
     }
-    ep.steps_since_refresh += 1;
-    if config.policy == Policy::Sain && ep.steps_since_refresh >= config.maps.refresh_every_steps {
+    *ep.steps_since_refresh += 1;
+    if config.policy == Policy::Sain && *ep.steps_since_refresh >= config.maps.refresh_every_steps {
         refresh_structure(ep, config, models, obs, &mut report.errors).map_err(map_error)?;
     }
     Ok(report)
@@ -122,27 +132,26 @@ pub(super) fn integrate_frame(
 
 /// Integrates a depth frame into the maps, with the frame's value score when there is one.
 fn integrate_maps(
-    ep: &mut Episode,
+    maps: &mut AgentMaps,
     config: &AgentConfig,
     depth: &DepthFrame<'_>,
     value: &Option<Result<f32, ModelFailure>>,
 ) -> Result<(), MapError> {
     let value_score = value.as_ref().and_then(|v| v.as_ref().ok().copied());
-    ep.maps
-        .pipeline(&config.maps.graph)
+    maps.pipeline(&config.maps.graph)
         .integrate_frame(depth, value_score)?;
     Ok(())
 }
 
 /// Rebuilds the graph and room maps, labels the room the agent is in and re-selects R*.
 fn refresh_structure(
-    ep: &mut Episode,
+    ep: &mut FrameUpdater<'_>,
     config: &AgentConfig,
     models: &ModelSet,
     obs: &Observation,
     errors: &mut Vec<ModelFailure>,
 ) -> Result<(), MapError> {
-    ep.steps_since_refresh = 0;
+    *ep.steps_since_refresh = 0;
     if ep
         .maps
         .pipeline(&config.maps.graph)
@@ -191,10 +200,10 @@ fn refresh_structure(
     }
     // Room relevance from the target facts (recomputed when the facts change).
     if ep.rooms.relevance.is_none() {
-        if let Some(category) = ep.dialogue.facts.category.clone() {
+        if let Some(category) = ep.facts.category.clone() {
             match models.language.room_relevance(&RoomRelevanceRequest {
                 category,
-                facts: ep.dialogue.facts.clone(),
+                facts: ep.facts.clone(),
                 room_names: config.perception.room_names.clone(),
             }) {
                 Ok(r) => {
@@ -230,6 +239,7 @@ mod tests {
     };
     use sain_models::{BuiltinLanguage, ModelError, Perception};
 
+    use super::super::episode::Episode;
     use super::super::test_support::{blank_observation, language_only, NoVision};
     use super::*;
 
@@ -273,9 +283,14 @@ mod tests {
     fn report_of(models: &ModelSet) -> Vec<ModelFailure> {
         let config = AgentConfig::default();
         let mut ep = Episode::new(&config, Some("chair".into())).unwrap();
-        integrate_frame(&mut ep, &config, models, &blank_observation(0))
-            .unwrap()
-            .errors
+        integrate_frame(
+            &mut ep.frame_updater(),
+            &config,
+            models,
+            &blank_observation(0),
+        )
+        .unwrap()
+        .errors
     }
 
     #[test]

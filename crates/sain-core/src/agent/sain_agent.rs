@@ -5,7 +5,7 @@ use sain_models::ops::AnswerToFactsRequest;
 use sain_models::{ModelSet, Operation};
 use sain_types::{Action, Observation, QuestionKind};
 
-use super::answers::compile_answer;
+use super::answers::{compile_answer, HeardAnswer};
 use super::config::{AgentConfig, ConfigError, Policy};
 use super::dialogue::{AwaitingAnswer, QuestionMarker};
 use super::episode::Episode;
@@ -268,8 +268,19 @@ impl SainAgent {
             if let Some(answer) = &obs.answer {
                 let fallbacks_before = ep.heading_fallbacks;
                 ep.dialogue.note_answer(answer);
-                trace.answer_effect =
-                    compile_answer(ep, config, models, &q, answer, obs, &mut trace.model_errors);
+                let heard = HeardAnswer {
+                    question: &q,
+                    text: answer,
+                    pose,
+                    step_index: obs.step_index,
+                };
+                trace.answer_effect = compile_answer(
+                    &mut ep.answer_compiler(),
+                    config,
+                    models,
+                    &heard,
+                    &mut trace.model_errors,
+                );
                 trace.heading_fallbacks = ep.heading_fallbacks - fallbacks_before;
             }
         }
@@ -286,7 +297,7 @@ impl SainAgent {
         if ep.last_frame_id != Some(obs.frame_id) && !first_info {
             ep.last_frame_id = Some(obs.frame_id);
             ep.trajectory_in_odom_m.push(pose.position_m);
-            let report = integrate_frame(ep, config, models, obs)?;
+            let report = integrate_frame(&mut ep.frame_updater(), config, models, obs)?;
             trace.proposals = report.proposals;
             trace.verifications = report.verifications;
             trace.model_errors.extend(report.errors);
