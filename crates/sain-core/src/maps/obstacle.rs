@@ -223,6 +223,21 @@ pub struct ObstacleMap {
     inflation_offsets: Vec<(i32, i32)>,
     inflation_radius_cells: u32,
     footprint_offsets: Vec<(i32, i32)>,
+    view: FrameView,
+    has_view: bool,
+    frontiers: Vec<Frontier>,
+    coverage: CoverageHistory,
+    frames: u64,
+    scratch: FrameScratch,
+}
+
+/// The buffers an update of [`ObstacleMap`] (a frame, or cells painted by hand) works in.
+///
+/// None of it is map state: it is kept between updates only so that an update allocates
+/// nothing once warm (the per-column ray terms are recomputed when the intrinsics or the
+/// stride change).
+#[derive(Debug, Clone, Default)]
+struct FrameScratch {
     /// Camera-frame `x / z` of each sampled column's pixel centres.
     ray_x: Vec<f64>,
     /// The intrinsics and stride `ray_x` and `ray_confidences` were computed for.
@@ -244,13 +259,37 @@ pub struct ObstacleMap {
     obstacle_min_sq_m2: Vec<f32>,
     /// Per ray: the largest squared horizontal distance of any valid point, m^2.
     reach_max_sq_m2: Vec<f32>,
-    view: FrameView,
-    has_view: bool,
-    frontiers: Vec<Frontier>,
+    /// Frontier segment extraction.
     extractor: FrontierExtractor,
+    /// Sizing of the unexplored pockets frontiers border.
     pockets: PocketSizer,
-    coverage: CoverageHistory,
-    frames: u64,
+}
+
+impl FrameScratch {
+    /// Computes the per-column terms that depend only on the intrinsics and the stride.
+    fn prepare_rays(&mut self, k: &CameraIntrinsics, pixel_stride: u32) {
+        let stride = pixel_stride.max(1) as usize;
+        let w_px = k.width_px as usize;
+        self.ray_x = (0..w_px)
+            .step_by(stride)
+            .map(|u| (u as f64 + 0.5 - k.cx_px) / k.fx_px)
+            .collect();
+        let half_fov = k.hfov_rad() / 2.0;
+        self.ray_confidences = (0..w_px)
+            .step_by(stride)
+            .map(|u| {
+                let centre_px =
+                    (u as f64 + (stride as f64).min((w_px - u) as f64) / 2.0).min(w_px as f64);
+                let angle = ((centre_px - k.cx_px) / k.fx_px).atan();
+                vlfm_confidence(angle, half_fov) as f32
+            })
+            .collect();
+        let n = self.ray_x.len();
+        self.col_x = vec![0.0; n];
+        self.col_y = vec![0.0; n];
+        self.col_z = vec![0.0; n];
+        self.rays_for = Some((*k, pixel_stride));
+    }
 }
 
 /// The per-frame, per-row terms of back-projecting one image row (odometry frame, f32).
@@ -380,24 +419,12 @@ impl ObstacleMap {
             inflation_offsets: disc_offsets(inflation_cells),
             inflation_radius_cells: inflation_cells.ceil() as u32,
             footprint_offsets: disc_offsets(inflation_cells.max(1.0)),
-            ray_x: Vec::new(),
-            rays_for: None,
-            ray_confidences: Vec::new(),
-            col_x: Vec::new(),
-            col_y: Vec::new(),
-            col_z: Vec::new(),
-            row_samples: Vec::new(),
-            row_cells: Vec::new(),
-            above_cells: Vec::new(),
-            obstacle_min_sq_m2: Vec::new(),
-            reach_max_sq_m2: Vec::new(),
             view: FrameView::empty(geometry),
             has_view: false,
             frontiers: Vec::new(),
-            extractor: FrontierExtractor::default(),
-            pockets: PocketSizer::default(),
             coverage: CoverageHistory::new(&geometry, config.coverage_block_cells),
             frames: 0,
+            scratch: FrameScratch::default(),
         })
     }
 
@@ -553,31 +580,6 @@ impl ObstacleMap {
         true
     }
 
-    /// Computes the per-column terms that depend only on the intrinsics and the stride.
-    fn prepare_rays(&mut self, k: &CameraIntrinsics) {
-        let stride = self.config.pixel_stride.max(1) as usize;
-        let w_px = k.width_px as usize;
-        self.ray_x = (0..w_px)
-            .step_by(stride)
-            .map(|u| (u as f64 + 0.5 - k.cx_px) / k.fx_px)
-            .collect();
-        let half_fov = k.hfov_rad() / 2.0;
-        self.ray_confidences = (0..w_px)
-            .step_by(stride)
-            .map(|u| {
-                let centre_px =
-                    (u as f64 + (stride as f64).min((w_px - u) as f64) / 2.0).min(w_px as f64);
-                let angle = ((centre_px - k.cx_px) / k.fx_px).atan();
-                vlfm_confidence(angle, half_fov) as f32
-            })
-            .collect();
-        let n = self.ray_x.len();
-        self.col_x = vec![0.0; n];
-        self.col_y = vec![0.0; n];
-        self.col_z = vec![0.0; n];
-        self.rays_for = Some((*k, self.config.pixel_stride));
-    }
-
     /// Integrates one depth frame: obstacles, explored cells, frontiers and coverage.
     ///
     /// Fails, changing nothing, when the camera is off the map or the image does not match
@@ -605,13 +607,13 @@ impl ObstacleMap {
         let stride = self.config.pixel_stride as usize;
         let (w_px, h_px) = (k.width_px as usize, k.height_px as usize);
         let rays = w_px.div_ceil(stride);
-        if self.rays_for != Some((*k, self.config.pixel_stride)) {
-            self.prepare_rays(k);
+        if self.scratch.rays_for != Some((*k, self.config.pixel_stride)) {
+            self.scratch.prepare_rays(k, self.config.pixel_stride);
         }
-        self.obstacle_min_sq_m2.clear();
-        self.obstacle_min_sq_m2.resize(rays, f32::INFINITY);
-        self.reach_max_sq_m2.clear();
-        self.reach_max_sq_m2.resize(rays, 0.0);
+        self.scratch.obstacle_min_sq_m2.clear();
+        self.scratch.obstacle_min_sq_m2.resize(rays, f32::INFINITY);
+        self.scratch.reach_max_sq_m2.clear();
+        self.scratch.reach_max_sq_m2.resize(rays, 0.0);
 
         // 1. Back-project sampled pixels: obstacles and per-ray reach. Per frame, each sampled
         // column's ray direction splits into a column term (`x_axis * ray_x`) and each row's
@@ -621,10 +623,16 @@ impl ObstacleMap {
         let m = t.matrix3;
         let (ax, ay, az) = (m.x_axis, m.y_axis, m.z_axis);
         for ((ray_x, (cx, cy)), cz) in self
+            .scratch
             .ray_x
             .iter()
-            .zip(self.col_x.iter_mut().zip(self.col_y.iter_mut()))
-            .zip(self.col_z.iter_mut())
+            .zip(
+                self.scratch
+                    .col_x
+                    .iter_mut()
+                    .zip(self.scratch.col_y.iter_mut()),
+            )
+            .zip(self.scratch.col_z.iter_mut())
         {
             *cx = (ax.x * ray_x) as f32;
             *cy = (ax.y * ray_x) as f32;
@@ -648,8 +656,8 @@ impl ObstacleMap {
         let (gw_f, gh_f) = (gw as f32, gh as f32);
         let data = depth.as_raw_m();
         let mut obstacle_rect: Option<CellRect> = None;
-        self.above_cells.clear();
-        self.above_cells.resize(rays, NO_CELL);
+        self.scratch.above_cells.clear();
+        self.scratch.above_cells.resize(rays, NO_CELL);
         for v in (0..h_px).step_by(stride) {
             let ry = (v as f64 + 0.5 - k.cy_px) / k.fy_px;
             let base = ay * ry + az;
@@ -660,12 +668,14 @@ impl ObstacleMap {
             let samples: &[f32] = if stride == 1 {
                 row
             } else {
-                self.row_samples.clear();
-                self.row_samples.extend(row.iter().step_by(stride).copied());
-                &self.row_samples
+                self.scratch.row_samples.clear();
+                self.scratch
+                    .row_samples
+                    .extend(row.iter().step_by(stride).copied());
+                &self.scratch.row_samples
             };
-            self.row_cells.clear();
-            self.row_cells.resize(samples.len(), NO_CELL);
+            self.scratch.row_cells.clear();
+            self.scratch.row_cells.resize(samples.len(), NO_CELL);
             let terms = RowTerms {
                 base: [bx, by, bz],
                 cam_z_m: cam_z,
@@ -680,14 +690,18 @@ impl ObstacleMap {
             backproject_row(
                 &terms,
                 samples,
-                [&self.col_x, &self.col_y, &self.col_z],
-                &mut self.reach_max_sq_m2,
-                &mut self.obstacle_min_sq_m2,
-                &mut self.row_cells,
-                &mut self.above_cells,
+                [
+                    &self.scratch.col_x,
+                    &self.scratch.col_y,
+                    &self.scratch.col_z,
+                ],
+                &mut self.scratch.reach_max_sq_m2,
+                &mut self.scratch.obstacle_min_sq_m2,
+                &mut self.scratch.row_cells,
+                &mut self.scratch.above_cells,
             );
             let mut last = NO_CELL;
-            let cells = std::mem::take(&mut self.row_cells);
+            let cells = std::mem::take(&mut self.scratch.row_cells);
             // Most of a row marks nothing new (floor, or a wall column the row above marked):
             // skip such runs of pixels whole.
             const RUN: usize = 16;
@@ -707,7 +721,7 @@ impl ObstacleMap {
                     }
                 }
             }
-            self.row_cells = cells;
+            self.scratch.row_cells = cells;
         }
 
         // 2. The view cone.
@@ -731,9 +745,10 @@ impl ObstacleMap {
         view.confidences.clear();
         let degenerate = forward == DVec2::ZERO || right == DVec2::ZERO;
         for (reach_sq, obstacle_sq) in self
+            .scratch
             .reach_max_sq_m2
             .iter()
-            .zip(self.obstacle_min_sq_m2.iter())
+            .zip(self.scratch.obstacle_min_sq_m2.iter())
         {
             let range = if degenerate {
                 0.0
@@ -742,7 +757,8 @@ impl ObstacleMap {
             };
             view.ranges_m.push(range);
         }
-        view.confidences.extend_from_slice(&self.ray_confidences);
+        view.confidences
+            .extend_from_slice(&self.scratch.ray_confidences);
         view.update_visibility();
         self.has_view = true;
 
@@ -850,7 +866,7 @@ impl ObstacleMap {
         let min_cells =
             (self.config.min_frontier_length_m / self.geometry.resolution_m).ceil() as usize;
         let flags = &self.flags;
-        self.extractor.extract(
+        self.scratch.extractor.extract(
             &self.geometry,
             scan,
             min_cells,
@@ -871,9 +887,9 @@ impl ObstacleMap {
         let min_cells = min_cells as usize;
         let (gw, gh) = (self.geometry.width_cells, self.geometry.height_cells);
         let w = gw as usize;
-        self.pockets.begin(self.geometry.cell_count());
+        self.scratch.pockets.begin(self.geometry.cell_count());
         let flags = &mut self.flags;
-        let pockets = &mut self.pockets;
+        let pockets = &mut self.scratch.pockets;
         self.frontiers.retain(|frontier| {
             let open = |j: usize| flags.get(j).is_some_and(|f| f & (EXPLORED | INFLATED) == 0);
             let borders_large = frontier.cells.iter().any(|c| {
