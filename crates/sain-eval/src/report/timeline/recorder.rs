@@ -213,6 +213,7 @@ impl StepRecorder {
         )
     }
 
+    /// Records every map layer, in the order of [`ENTITIES`].
     fn record_maps(
         &mut self,
         sink: &mut dyn TimelineSink,
@@ -220,32 +221,32 @@ impl StepRecorder {
         maps: &AgentMaps,
         trace: &StepTrace,
     ) -> Result<(), TimelineError> {
-        let obstacles = &maps.obstacles;
-        let geometry = *obstacles.geometry();
-        let (gw, gh) = (geometry.width_cells, geometry.height_cells);
-        let trajectory = agent.trajectory_in_odom_m();
-        let mut rect = obstacles.explored_rect();
-        for p in trajectory {
-            if let Some(cell) = geometry.cell_from_odom(*p) {
-                let r = CellRect::of_cell(cell);
-                rect = Some(rect.map_or(r, |a| a.union(&r)));
-            }
-        }
-        let Some(rect) = rect else {
+        let Some(layers) = MapLayers::new(agent, maps, trace) else {
             return Ok(());
         };
-        let rect = rect.expanded(MARGIN_CELLS, gw, gh);
-        let window = GridWindow {
-            x0: rect.x0,
-            y0: rect.y0,
-            x1: rect.x1,
-            y1: rect.y1,
-            grid_height: gh,
-        };
-        let px = |p: DVec2| map_px(&geometry, p);
+        self.record_obstacles(sink, &layers)?;
+        self.record_value(sink, &layers)?;
+        self.record_rooms(sink, &layers)?;
+        self.record_graph(sink, &layers)?;
+        self.record_objects(sink, &layers)?;
+        record_frontiers(sink, &layers)?;
+        self.record_goal(sink, &layers)?;
+        self.record_corridors(sink, &layers)?;
+        self.record_route_mask(sink, &layers)?;
+        self.record_history(sink, &layers)?;
+        record_trajectory(sink, &layers)?;
+        record_agent(sink, &layers)?;
+        self.record_questions(sink, &layers)
+    }
 
-        // Obstacles, explored, frontiers.
-        let classes = grid_of(&window, |cell| {
+    /// Obstacles, explored cells and frontier cells.
+    fn record_obstacles(
+        &mut self,
+        sink: &mut dyn TimelineSink,
+        layers: &MapLayers<'_>,
+    ) -> Result<(), TimelineError> {
+        let obstacles = &layers.maps.obstacles;
+        let classes = grid_of(&layers.window, |cell| {
             let f = obstacles.flags_at(cell).unwrap_or(0);
             if f & OBSTACLE != 0 {
                 OBSTACLE_CLASS
@@ -262,12 +263,21 @@ impl StepRecorder {
         self.log_grid(
             sink,
             "map/obstacles",
-            TimelineItem::ClassGrid { window, classes },
-        )?;
+            TimelineItem::ClassGrid {
+                window: layers.window,
+                classes,
+            },
+        )
+    }
 
-        // Value map: none where never seen.
-        let value = &maps.value;
-        let values = grid_of(&window, |cell| {
+    /// The value map: none where never seen.
+    fn record_value(
+        &mut self,
+        sink: &mut dyn TimelineSink,
+        layers: &MapLayers<'_>,
+    ) -> Result<(), TimelineError> {
+        let (value, geometry) = (&layers.maps.value, &layers.geometry);
+        let values = grid_of(&layers.window, |cell| {
             let p = geometry.odom_from_cell(cell);
             value
                 .geometry()
@@ -281,20 +291,26 @@ impl StepRecorder {
             sink,
             "map/value",
             TimelineItem::FieldGrid {
-                window,
+                window: layers.window,
                 values,
                 range,
             },
-        )?;
+        )
+    }
 
-        // Rooms.
-        let rooms = &maps.rooms;
-        let room_ids = grid_of(&window, |cell| {
+    /// The room map, and (when the rooms changed) its classes and labels.
+    fn record_rooms(
+        &mut self,
+        sink: &mut dyn TimelineSink,
+        layers: &MapLayers<'_>,
+    ) -> Result<(), TimelineError> {
+        let (rooms, geometry) = (&layers.maps.rooms, &layers.geometry);
+        let room_ids = grid_of(&layers.window, |cell| {
             rooms
                 .room_at(geometry.odom_from_cell(cell))
                 .map_or(0, |id| u16::try_from(id.0).unwrap_or(u16::MAX))
         });
-        if self.changed("map/rooms/classes", &rooms_fingerprint(maps)) {
+        if self.changed("map/rooms/classes", &rooms_fingerprint(layers.maps)) {
             let mut classes = vec![(0u16, "no room".to_string(), [0, 0, 0])];
             for r in rooms.rooms() {
                 let name = r
@@ -315,7 +331,7 @@ impl StepRecorder {
                     } else {
                         ""
                     };
-                    positions_px.push(px(r.peak_in_odom_m));
+                    positions_px.push(layers.px(r.peak_in_odom_m));
                     labels.push(format!("{name} {p:.2}{star}"));
                 }
             }
@@ -334,131 +350,140 @@ impl StepRecorder {
             sink,
             "map/rooms",
             TimelineItem::ClassGrid {
-                window,
+                window: layers.window,
                 classes: room_ids,
             },
-        )?;
+        )
+    }
 
-        // Graph.
-        if let Some(g) = &maps.graph {
-            let gg = g.geometry();
-            let strips: Vec<Vec<[f32; 2]>> = g
-                .edges()
-                .iter()
-                .map(|e| e.cells.iter().map(|c| px(gg.odom_from_cell(*c))).collect())
-                .collect();
-            let colours = vec![EDGE_RGB; strips.len()];
-            self.log_grid(
-                sink,
-                "map/graph/edges",
-                TimelineItem::Strips {
-                    strips,
-                    colours,
-                    labels: Vec::new(),
-                    radius_px: 0.3,
-                },
-            )?;
-            let nodes: Vec<_> = g
-                .nodes()
-                .iter()
-                .filter(|n| n.kind != NodeKind::Path)
-                .collect();
-            let item = TimelineItem::Points {
-                positions_px: nodes.iter().map(|n| px(n.position_in_odom_m)).collect(),
-                colours: nodes
+    /// The graph map's edges and its branch and leaf nodes (once there is a graph).
+    fn record_graph(
+        &mut self,
+        sink: &mut dyn TimelineSink,
+        layers: &MapLayers<'_>,
+    ) -> Result<(), TimelineError> {
+        let Some(g) = &layers.maps.graph else {
+            return Ok(());
+        };
+        let gg = g.geometry();
+        let strips: Vec<Vec<[f32; 2]>> = g
+            .edges()
+            .iter()
+            .map(|e| {
+                e.cells
                     .iter()
-                    .map(|n| match n.kind {
-                        NodeKind::Branch => BRANCH_RGB,
-                        _ => LEAF_RGB,
-                    })
-                    .collect(),
-                labels: Vec::new(),
-                radius_px: 1.2,
-            };
-            self.log_grid(sink, "map/graph/nodes", item)?;
-        }
-
-        // Objects.
-        if let Some(objects) = agent.objects() {
-            let mut positions_px = Vec::new();
-            let mut colours = Vec::new();
-            for o in objects.candidates() {
-                for q in &o.points_in_odom_m {
-                    positions_px.push(px(q.truncate()));
-                    colours.push(label_colour(o.label));
-                }
-            }
-            let item = TimelineItem::Points {
-                positions_px,
+                    .map(|c| layers.px(gg.odom_from_cell(*c)))
+                    .collect()
+            })
+            .collect();
+        let colours = vec![EDGE_RGB; strips.len()];
+        self.log_grid(
+            sink,
+            "map/graph/edges",
+            TimelineItem::Strips {
+                strips,
                 colours,
                 labels: Vec::new(),
-                radius_px: 0.4,
-            };
-            self.log_grid(sink, "map/objects", item)?;
-            let c = objects.candidates();
-            let item = TimelineItem::Points {
-                positions_px: c
-                    .iter()
-                    .map(|o| px(o.centroid_in_odom_m.truncate()))
-                    .collect(),
-                colours: c.iter().map(|o| label_colour(o.label)).collect(),
-                labels: c
-                    .iter()
-                    .map(|o| format!("#{} {} {}", o.id.0, o.category, label_name(o.label)))
-                    .collect(),
-                radius_px: 1.5,
-            };
-            self.log_grid(sink, "map/objects/centroids", item)?;
-        }
-
-        // Frontiers with their scores.
-        let scores = agent.frontier_scores();
-        let best = scores.iter().map(|s| s.score).fold(0.0f64, f64::max);
+                radius_px: 0.3,
+            },
+        )?;
+        let nodes: Vec<_> = g
+            .nodes()
+            .iter()
+            .filter(|n| n.kind != NodeKind::Path)
+            .collect();
         let item = TimelineItem::Points {
-            positions_px: scores.iter().map(|s| px(s.waypoint_in_odom_m)).collect(),
-            colours: scores
+            positions_px: nodes
                 .iter()
-                .map(|s| {
-                    let t = if best > 0.0 { s.score / best } else { 0.0 };
-                    sain_draw::colour::mix(LOW_SCORE_RGB, HIGH_SCORE_RGB, t)
+                .map(|n| layers.px(n.position_in_odom_m))
+                .collect(),
+            colours: nodes
+                .iter()
+                .map(|n| match n.kind {
+                    NodeKind::Branch => BRANCH_RGB,
+                    _ => LEAF_RGB,
                 })
                 .collect(),
-            labels: scores
-                .iter()
-                .map(|s| {
-                    format!(
-                        "s {:.3} = {:.3} x {:.2} x {:.2} x {:.2}",
-                        s.score, s.s_val, s.m_route.value, s.m_hist.value, s.m_room.value
-                    )
-                })
-                .collect(),
-            radius_px: 2.0,
+            labels: Vec::new(),
+            radius_px: 1.2,
         };
-        sink.log("map/frontiers", item)?;
-        match trace.goal {
-            Some(goal) => {
-                let label = match (goal.candidate, goal.score) {
-                    (Some(c), _) => format!("goal: candidate #{}", c.0),
-                    (None, Some(s)) => format!("goal: frontier, s {s:.3}"),
-                    (None, None) => "goal".to_string(),
-                };
-                self.shown.insert("map/goal", true);
-                sink.log(
-                    "map/goal",
-                    TimelineItem::Points {
-                        positions_px: vec![px(goal.point_in_odom_m)],
-                        colours: vec![GOAL_RGB],
-                        labels: vec![label],
-                        radius_px: 3.0,
-                    },
-                )?;
-            }
-            None => self.clear_if_shown(sink, "map/goal")?,
-        }
+        self.log_grid(sink, "map/graph/nodes", item)
+    }
 
-        // Corridors, M_route and H_t.
-        let route: Vec<_> = maps
-            .route
+    /// The object map's candidate points and centroids, coloured by label.
+    fn record_objects(
+        &mut self,
+        sink: &mut dyn TimelineSink,
+        layers: &MapLayers<'_>,
+    ) -> Result<(), TimelineError> {
+        let Some(objects) = layers.agent.objects() else {
+            return Ok(());
+        };
+        let mut positions_px = Vec::new();
+        let mut colours = Vec::new();
+        for o in objects.candidates() {
+            for q in &o.points_in_odom_m {
+                positions_px.push(layers.px(q.truncate()));
+                colours.push(label_colour(o.label));
+            }
+        }
+        let item = TimelineItem::Points {
+            positions_px,
+            colours,
+            labels: Vec::new(),
+            radius_px: 0.4,
+        };
+        self.log_grid(sink, "map/objects", item)?;
+        let c = objects.candidates();
+        let item = TimelineItem::Points {
+            positions_px: c
+                .iter()
+                .map(|o| layers.px(o.centroid_in_odom_m.truncate()))
+                .collect(),
+            colours: c.iter().map(|o| label_colour(o.label)).collect(),
+            labels: c
+                .iter()
+                .map(|o| format!("#{} {} {}", o.id.0, o.category, label_name(o.label)))
+                .collect(),
+            radius_px: 1.5,
+        };
+        self.log_grid(sink, "map/objects/centroids", item)
+    }
+
+    /// The goal steered to, cleared when there is none.
+    fn record_goal(
+        &mut self,
+        sink: &mut dyn TimelineSink,
+        layers: &MapLayers<'_>,
+    ) -> Result<(), TimelineError> {
+        let Some(goal) = layers.trace.goal else {
+            return self.clear_if_shown(sink, "map/goal");
+        };
+        let label = match (goal.candidate, goal.score) {
+            (Some(c), _) => format!("goal: candidate #{}", c.0),
+            (None, Some(s)) => format!("goal: frontier, s {s:.3}"),
+            (None, None) => "goal".to_string(),
+        };
+        self.shown.insert("map/goal", true);
+        sink.log(
+            "map/goal",
+            TimelineItem::Points {
+                positions_px: vec![layers.px(goal.point_in_odom_m)],
+                colours: vec![GOAL_RGB],
+                labels: vec![label],
+                radius_px: 3.0,
+            },
+        )
+    }
+
+    /// The route sessions' corridors C* and the history corridors C-bar.
+    fn record_corridors(
+        &mut self,
+        sink: &mut dyn TimelineSink,
+        layers: &MapLayers<'_>,
+    ) -> Result<(), TimelineError> {
+        let route_memory = &layers.maps.route;
+        let route: Vec<_> = route_memory
             .sessions()
             .iter()
             .map(|s| {
@@ -467,10 +492,9 @@ impl StepRecorder {
                 (s.corridor.centreline_in_odom_m.as_slice(), label)
             })
             .collect();
-        let item = corridor_strips(&geometry, &route, ROUTE_RGB, 1.0);
+        let item = corridor_strips(&layers.geometry, &route, ROUTE_RGB, 1.0);
         self.log_grid(sink, "map/corridors/route", item)?;
-        let history: Vec<_> = maps
-            .route
+        let history: Vec<_> = route_memory
             .history_corridors()
             .iter()
             .map(|h| {
@@ -478,49 +502,62 @@ impl StepRecorder {
                 (h.corridor.centreline_in_odom_m.as_slice(), label)
             })
             .collect();
-        let item = corridor_strips(&geometry, &history, HISTORY_RGB, 1.3);
-        self.log_grid(sink, "map/corridors/history", item)?;
-        if maps.route_mask.has_corridor() {
-            let mask = &maps.route_mask;
-            let item = field_over(&window, &geometry, mask.geometry(), mask.window(), |c| {
-                mask.value_at_cell(c)
-            });
-            self.log_grid(sink, "map/route_mask", item)?;
-        } else {
-            self.clear_grid_if_shown(sink, "map/route_mask")?;
-        }
-        if !maps.history.is_empty() {
-            let field = &maps.history;
-            let item = field_over(&window, &geometry, field.geometry(), field.window(), |c| {
-                field.value_at_cell(c)
-            });
-            self.log_grid(sink, "map/history", item)?;
-        } else {
-            self.clear_grid_if_shown(sink, "map/history")?;
-        }
+        let item = corridor_strips(&layers.geometry, &history, HISTORY_RGB, 1.3);
+        self.log_grid(sink, "map/corridors/history", item)
+    }
 
-        // Trajectory, agent, questions.
-        sink.log(
-            "map/trajectory",
-            TimelineItem::Strips {
-                strips: vec![trajectory.iter().map(|p| px(*p)).collect()],
-                colours: vec![TRAJECTORY_RGB],
-                labels: Vec::new(),
-                radius_px: 0.4,
-            },
-        )?;
-        sink.log(
-            "map/agent",
-            TimelineItem::Points {
-                positions_px: vec![px(trace.position_in_odom_m)],
-                colours: vec![AGENT_RGB],
-                labels: vec![format!("step {}", trace.step_index)],
-                radius_px: 2.5,
-            },
-        )?;
-        let questions = agent.questions();
+    /// The route bonus M_route over its window, cleared without a corridor.
+    fn record_route_mask(
+        &mut self,
+        sink: &mut dyn TimelineSink,
+        layers: &MapLayers<'_>,
+    ) -> Result<(), TimelineError> {
+        let mask = &layers.maps.route_mask;
+        if !mask.has_corridor() {
+            return self.clear_grid_if_shown(sink, "map/route_mask");
+        }
+        let item = field_over(
+            &layers.window,
+            &layers.geometry,
+            mask.geometry(),
+            mask.window(),
+            |c| mask.value_at_cell(c),
+        );
+        self.log_grid(sink, "map/route_mask", item)
+    }
+
+    /// The history field H_t over its window, cleared while it is empty.
+    fn record_history(
+        &mut self,
+        sink: &mut dyn TimelineSink,
+        layers: &MapLayers<'_>,
+    ) -> Result<(), TimelineError> {
+        let field = &layers.maps.history;
+        if field.is_empty() {
+            return self.clear_grid_if_shown(sink, "map/history");
+        }
+        let item = field_over(
+            &layers.window,
+            &layers.geometry,
+            field.geometry(),
+            field.window(),
+            |c| field.value_at_cell(c),
+        );
+        self.log_grid(sink, "map/history", item)
+    }
+
+    /// Where each question was asked.
+    fn record_questions(
+        &mut self,
+        sink: &mut dyn TimelineSink,
+        layers: &MapLayers<'_>,
+    ) -> Result<(), TimelineError> {
+        let questions = layers.agent.questions();
         let item = TimelineItem::Points {
-            positions_px: questions.iter().map(|q| px(q.position_in_odom_m)).collect(),
+            positions_px: questions
+                .iter()
+                .map(|q| layers.px(q.position_in_odom_m))
+                .collect(),
             colours: questions.iter().map(|q| question_style(q.kind).0).collect(),
             labels: questions
                 .iter()
@@ -569,6 +606,116 @@ impl StepRecorder {
         self.fingerprints.remove(entity);
         self.clear_if_shown(sink, entity)
     }
+}
+
+/// What the map layers of one step are drawn from, and the part of the map they cover.
+struct MapLayers<'a> {
+    agent: &'a SainAgent,
+    maps: &'a AgentMaps,
+    trace: &'a StepTrace,
+    /// The obstacle map's grid, which every layer's pixels refer to.
+    geometry: GridGeometry,
+    /// The explored area and the trajectory, grown by [`MARGIN_CELLS`].
+    window: GridWindow,
+}
+
+impl<'a> MapLayers<'a> {
+    /// The layers of a step, or `None` while nothing is explored and the agent has not moved.
+    fn new(agent: &'a SainAgent, maps: &'a AgentMaps, trace: &'a StepTrace) -> Option<Self> {
+        let geometry = *maps.obstacles.geometry();
+        let (gw, gh) = (geometry.width_cells, geometry.height_cells);
+        let mut rect = maps.obstacles.explored_rect();
+        for p in agent.trajectory_in_odom_m() {
+            if let Some(cell) = geometry.cell_from_odom(*p) {
+                let r = CellRect::of_cell(cell);
+                rect = Some(rect.map_or(r, |a| a.union(&r)));
+            }
+        }
+        let rect = rect?.expanded(MARGIN_CELLS, gw, gh);
+        let window = GridWindow {
+            x0: rect.x0,
+            y0: rect.y0,
+            x1: rect.x1,
+            y1: rect.y1,
+            grid_height: gh,
+        };
+        Some(Self {
+            agent,
+            maps,
+            trace,
+            geometry,
+            window,
+        })
+    }
+
+    /// An odometry point in map pixels.
+    fn px(&self, point_in_odom_m: DVec2) -> [f32; 2] {
+        map_px(&self.geometry, point_in_odom_m)
+    }
+}
+
+/// Every frontier's waypoint with its score and factors.
+fn record_frontiers(
+    sink: &mut dyn TimelineSink,
+    layers: &MapLayers<'_>,
+) -> Result<(), TimelineError> {
+    let scores = layers.agent.frontier_scores();
+    let best = scores.iter().map(|s| s.score).fold(0.0f64, f64::max);
+    let item = TimelineItem::Points {
+        positions_px: scores
+            .iter()
+            .map(|s| layers.px(s.waypoint_in_odom_m))
+            .collect(),
+        colours: scores
+            .iter()
+            .map(|s| {
+                let t = if best > 0.0 { s.score / best } else { 0.0 };
+                sain_draw::colour::mix(LOW_SCORE_RGB, HIGH_SCORE_RGB, t)
+            })
+            .collect(),
+        labels: scores
+            .iter()
+            .map(|s| {
+                format!(
+                    "s {:.3} = {:.3} x {:.2} x {:.2} x {:.2}",
+                    s.score, s.s_val, s.m_route.value, s.m_hist.value, s.m_room.value
+                )
+            })
+            .collect(),
+        radius_px: 2.0,
+    };
+    sink.log("map/frontiers", item)
+}
+
+/// The path so far.
+fn record_trajectory(
+    sink: &mut dyn TimelineSink,
+    layers: &MapLayers<'_>,
+) -> Result<(), TimelineError> {
+    let trajectory = layers.agent.trajectory_in_odom_m();
+    sink.log(
+        "map/trajectory",
+        TimelineItem::Strips {
+            strips: vec![trajectory.iter().map(|p| layers.px(*p)).collect()],
+            colours: vec![TRAJECTORY_RGB],
+            labels: Vec::new(),
+            radius_px: 0.4,
+        },
+    )
+}
+
+/// The agent's position.
+fn record_agent(sink: &mut dyn TimelineSink, layers: &MapLayers<'_>) -> Result<(), TimelineError> {
+    let trace = layers.trace;
+    sink.log(
+        "map/agent",
+        TimelineItem::Points {
+            positions_px: vec![layers.px(trace.position_in_odom_m)],
+            colours: vec![AGENT_RGB],
+            labels: vec![format!("step {}", trace.step_index)],
+            radius_px: 2.5,
+        },
+    )
 }
 
 /// An odometry point in map pixels of the grid (see the module docs of
