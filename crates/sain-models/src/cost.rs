@@ -415,68 +415,38 @@ impl<B: Language> Language for Counted<B> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::FakeModels;
     use crate::types::Attribute;
 
-    /// A language backend that fails on empty answers and echoes otherwise.
-    struct Echo;
-
-    impl Language for Echo {
-        fn answer_to_facts(
-            &self,
-            request: &AnswerToFactsRequest,
-        ) -> Result<TargetFacts, ModelError> {
-            if request.answer.is_empty() {
-                return Err(ModelError::invalid_input("empty answer"));
-            }
-            let mut f = TargetFacts::default();
-            f.add_note(request.answer.clone());
-            Ok(f)
-        }
-        fn verification_triples(
-            &self,
-            _: &TriplesRequest,
-        ) -> Result<VerificationTriples, ModelError> {
-            Err(ModelError::Unsupported {
-                operation: Operation::VerificationTriples,
+    /// A language backend that fails on empty answers and echoes otherwise; refinement echoes
+    /// the description and similarity is 0.5; the other operations are unsupported.
+    fn echo() -> FakeModels {
+        FakeModels::new()
+            .with_answer_to_facts(|request| {
+                if request.answer.is_empty() {
+                    return Err(ModelError::invalid_input("empty answer"));
+                }
+                let mut f = TargetFacts::default();
+                f.add_note(request.answer.clone());
+                Ok(f)
             })
-        }
-        fn refine_evidence(&self, r: &RefineRequest) -> Result<RefinedEvidence, ModelError> {
-            Ok(RefinedEvidence {
-                text: r.description.clone(),
+            .with_refine_evidence(|r| {
+                Ok(RefinedEvidence {
+                    text: r.description.clone(),
+                })
             })
-        }
-        fn similarity(&self, _: &SimilarityRequest) -> Result<SimilarityScore, ModelError> {
-            Ok(SimilarityScore {
-                score: 0.5,
-                reason: String::new(),
+            .with_similarity(|_| {
+                Ok(SimilarityScore {
+                    score: 0.5,
+                    reason: String::new(),
+                })
             })
-        }
-        fn match_route(&self, _: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
-            Err(ModelError::Unsupported {
-                operation: Operation::MatchRoute,
-            })
-        }
-        fn parse_route_intent(&self, _: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
-            Err(ModelError::Unsupported {
-                operation: Operation::ParseRouteIntent,
-            })
-        }
-        fn phrase_question(&self, _: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
-            Err(ModelError::Unsupported {
-                operation: Operation::PhraseQuestion,
-            })
-        }
-        fn room_relevance(&self, _: &RoomRelevanceRequest) -> Result<RoomRelevance, ModelError> {
-            Err(ModelError::Unsupported {
-                operation: Operation::RoomRelevance,
-            })
-        }
     }
 
     #[test]
     fn counted_records_calls_and_failures_per_operation() {
         let meter = Arc::new(CostMeter::new());
-        let backend: Box<dyn Language> = Box::new(Counted::new(Echo, meter.clone()));
+        let backend: Box<dyn Language> = Box::new(Counted::new(echo(), meter.clone()));
         let ok = AnswerToFactsRequest {
             answer: "red".into(),
             question: None,
@@ -516,8 +486,9 @@ mod tests {
     #[test]
     fn every_failed_operation_counts_a_fallback_and_the_guards_keep_their_reason() {
         let meter = Arc::new(CostMeter::new());
-        let backend = Counted::new(Echo, meter.clone());
-        // Echo fails these operations: each failed call is one failure and one fallback.
+        let backend = Counted::new(echo(), meter.clone());
+        // The echo backend does not support these operations: each failed call is one failure
+        // and one fallback.
         let triples = TriplesRequest {
             description: "a chair".into(),
             facts: TargetFacts::default(),

@@ -455,102 +455,57 @@ mod tests {
     use sain_types::{QuestionKind, RgbImage};
 
     use super::*;
+    use crate::testing::FakeModels;
 
-    /// Gives out-of-range answers for the first `bad` calls, then good ones.
-    struct Flaky {
-        bad: u32,
-        calls: AtomicU32,
-    }
-
-    impl Flaky {
-        fn new(bad: u32) -> Self {
-            Self {
-                bad,
-                calls: AtomicU32::new(0),
-            }
-        }
-        fn is_bad(&self) -> bool {
-            self.calls.fetch_add(1, Ordering::SeqCst) < self.bad
-        }
-    }
-
-    impl Perception for Flaky {
-        fn image_text_score(
-            &self,
-            _: FrameRef<'_>,
-            _: &ImageTextScoreRequest,
-        ) -> Result<ImageTextScore, ModelError> {
-            Ok(ImageTextScore {
-                score: if self.is_bad() { 1.5 } else { 0.5 },
+    /// Models whose image-text score and detection give out-of-range answers for the first
+    /// `bad` calls, then good ones; segmentation times out, similarity and route matching are
+    /// out of range, phrasing is malformed. Also the count of perception calls.
+    fn flaky(bad: u32) -> (FakeModels, Arc<AtomicU32>) {
+        let calls = Arc::new(AtomicU32::new(0));
+        let is_bad = {
+            let calls = Arc::clone(&calls);
+            move || calls.fetch_add(1, Ordering::SeqCst) < bad
+        };
+        let is_bad_box = is_bad.clone();
+        let models = FakeModels::new()
+            .with_image_text_score(move |_, _| {
+                Ok(ImageTextScore {
+                    score: if is_bad() { 1.5 } else { 0.5 },
+                })
             })
-        }
-        fn detect(&self, _: FrameRef<'_>, _: &DetectionRequest) -> Result<Detections, ModelError> {
-            let box_px = if self.is_bad() {
-                PixelBox::new(10.0, 10.0, 500.0, 20.0)
-            } else {
-                PixelBox::new(10.0, 10.0, 20.0, 20.0)
-            };
-            Ok(Detections {
-                detections: vec![Detection {
-                    box_px,
-                    score: 0.9,
-                    phrase: "chair".into(),
-                }],
+            .with_detect(move |_, _| {
+                let box_px = if is_bad_box() {
+                    PixelBox::new(10.0, 10.0, 500.0, 20.0)
+                } else {
+                    PixelBox::new(10.0, 10.0, 20.0, 20.0)
+                };
+                Ok(Detections {
+                    detections: vec![Detection {
+                        box_px,
+                        score: 0.9,
+                        phrase: "chair".into(),
+                    }],
+                })
             })
-        }
-        fn segment(
-            &self,
-            _: FrameRef<'_>,
-            _: &SegmentationRequest,
-        ) -> Result<Segmentation, ModelError> {
-            Err(ModelError::Timeout { after_ms: 5 })
-        }
-    }
-
-    impl Language for Flaky {
-        fn answer_to_facts(&self, _: &AnswerToFactsRequest) -> Result<TargetFacts, ModelError> {
-            Ok(TargetFacts::default())
-        }
-        fn verification_triples(
-            &self,
-            _: &TriplesRequest,
-        ) -> Result<VerificationTriples, ModelError> {
-            Ok(VerificationTriples::default())
-        }
-        fn refine_evidence(&self, r: &RefineRequest) -> Result<RefinedEvidence, ModelError> {
-            Ok(RefinedEvidence {
-                text: r.description.clone(),
+            .with_segment(|_, _| Err(ModelError::Timeout { after_ms: 5 }))
+            .with_similarity(|_| {
+                Ok(SimilarityScore {
+                    score: -0.2,
+                    reason: String::new(),
+                })
             })
-        }
-        fn similarity(&self, _: &SimilarityRequest) -> Result<SimilarityScore, ModelError> {
-            Ok(SimilarityScore {
-                score: -0.2,
-                reason: String::new(),
+            .with_match_route(|_| {
+                Ok(RouteMatch {
+                    path_id: 99,
+                    reason: String::new(),
+                })
             })
-        }
-        fn match_route(&self, _: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
-            Ok(RouteMatch {
-                path_id: 99,
-                reason: String::new(),
-            })
-        }
-        fn parse_route_intent(&self, _: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
-            Err(ModelError::malformed_for_tests())
-        }
-        fn phrase_question(&self, _: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
-            Err(ModelError::malformed_for_tests())
-        }
-        fn room_relevance(&self, _: &RoomRelevanceRequest) -> Result<RoomRelevance, ModelError> {
-            Ok(RoomRelevance::default())
-        }
-    }
-
-    impl ModelError {
-        fn malformed_for_tests() -> Self {
-            ModelError::MalformedResponse {
-                detail: "not JSON".into(),
-            }
-        }
+            .with_phrase_question(|_| {
+                Err(ModelError::MalformedResponse {
+                    detail: "not JSON".into(),
+                })
+            });
+        (models, calls)
     }
 
     fn quick(max_retries: u32) -> GuardConfig {
@@ -564,7 +519,7 @@ mod tests {
     #[test]
     fn out_of_range_answers_are_retried_then_accepted() {
         let meter = Arc::new(CostMeter::new());
-        let guarded = Guarded::new(Flaky::new(2), quick(2), Some(Arc::clone(&meter)));
+        let guarded = Guarded::new(flaky(2).0, quick(2), Some(Arc::clone(&meter)));
         let image = RgbImage::new(64, 48);
         let frame = FrameRef::new(&image, 0);
         let request = ImageTextScoreRequest { text: "x".into() };
@@ -573,15 +528,16 @@ mod tests {
             0.5
         );
         assert_eq!(meter.snapshot().of(Operation::ImageTextScore).retries, 2);
-        let guarded = Guarded::new(Flaky::new(3), quick(2), None);
+        let (models, calls) = flaky(3);
+        let guarded = Guarded::new(models, quick(2), None);
         let e = guarded.image_text_score(frame, &request).unwrap_err();
         assert!(e.to_string().contains("outside [0, 1]"), "{e}");
-        assert_eq!(guarded.inner().calls.load(Ordering::SeqCst), 3);
+        assert_eq!(calls.load(Ordering::SeqCst), 3);
     }
 
     #[test]
     fn boxes_outside_the_image_and_foreign_path_ids_are_refused() {
-        let guarded = Guarded::new(Flaky::new(u32::MAX), quick(0), None);
+        let guarded = Guarded::new(flaky(u32::MAX).0, quick(0), None);
         let image = RgbImage::new(64, 48);
         let frame = FrameRef::new(&image, 0);
         let e = guarded
@@ -613,7 +569,7 @@ mod tests {
     #[test]
     fn transport_failures_are_not_retried_by_the_guard() {
         let meter = Arc::new(CostMeter::new());
-        let guarded = Guarded::new(Flaky::new(0), quick(3), Some(Arc::clone(&meter)));
+        let guarded = Guarded::new(flaky(0).0, quick(3), Some(Arc::clone(&meter)));
         let image = RgbImage::new(64, 48);
         let frame = FrameRef::new(&image, 0);
         let request = SegmentationRequest {
@@ -629,7 +585,7 @@ mod tests {
     #[test]
     fn a_failed_phrasing_uses_the_template_and_is_counted() {
         let meter = Arc::new(CostMeter::new());
-        let guarded = Guarded::new(Flaky::new(0), quick(1), Some(Arc::clone(&meter)));
+        let guarded = Guarded::new(flaky(0).0, quick(1), Some(Arc::clone(&meter)));
         let q = guarded
             .phrase_question(&QuestionRequest {
                 kind: QuestionKind::Route,
@@ -654,7 +610,7 @@ mod tests {
         // retries is an error, for which the agent applies the operation's fallback.
         let meter = Arc::new(CostMeter::new());
         let backend = crate::Counted::new(
-            Guarded::new(Flaky::new(u32::MAX), quick(1), Some(Arc::clone(&meter))),
+            Guarded::new(flaky(u32::MAX).0, quick(1), Some(Arc::clone(&meter))),
             Arc::clone(&meter),
         );
         let request = SimilarityRequest {

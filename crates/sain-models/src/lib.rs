@@ -5,6 +5,7 @@
 //! - [`types`]: frames, pixel boxes, masks and [`TargetFacts`].
 //! - [`error`]: [`ModelError`] (its variant as a [`ModelErrorKind`]), and [`ModelResultExt`] to
 //!   treat a failure as "unknown".
+//! - `testing` (feature `testing`): test doubles of the three traits for other crates' tests.
 //!
 //! This crate depends on `sain-types` only; the built-in perception that reads the world's
 //! ground truth lives in `sain-perception-sim`.
@@ -17,6 +18,8 @@ pub mod guard;
 #[cfg(feature = "http")]
 pub mod http;
 pub mod ops;
+#[cfg(any(test, feature = "testing"))]
+pub mod testing;
 pub mod types;
 pub mod verification;
 

@@ -214,67 +214,14 @@ pub fn judge_directly(
 
 #[cfg(test)]
 mod tests {
+    use std::sync::{Arc, Mutex};
+
+    use sain_types::RgbImage;
+
     use super::*;
     use crate::ops::*;
+    use crate::testing::FakeModels;
     use crate::types::{Attribute, BinaryMask, Fact, PixelBox};
-    use sain_types::RgbImage;
-    use std::sync::Mutex;
-
-    /// Scripted language backend: triples from a fixed list, refinement keeps only the certain
-    /// answers, similarity is a fixed score; records what it was given.
-    struct Scripted {
-        triples: Vec<VerificationTriple>,
-        score: f32,
-        refined_with: Mutex<Vec<String>>,
-    }
-
-    impl Language for Scripted {
-        fn answer_to_facts(&self, _: &AnswerToFactsRequest) -> Result<TargetFacts, ModelError> {
-            Err(ModelError::Unsupported {
-                operation: Operation::AnswerToFacts,
-            })
-        }
-        fn verification_triples(
-            &self,
-            _: &TriplesRequest,
-        ) -> Result<VerificationTriples, ModelError> {
-            Ok(VerificationTriples {
-                triples: self.triples.clone(),
-            })
-        }
-        fn refine_evidence(&self, r: &RefineRequest) -> Result<RefinedEvidence, ModelError> {
-            *self.refined_with.lock().unwrap() = r.certain_answers.clone();
-            Ok(RefinedEvidence {
-                text: r.certain_answers.join(" "),
-            })
-        }
-        fn similarity(&self, _: &SimilarityRequest) -> Result<SimilarityScore, ModelError> {
-            Ok(SimilarityScore {
-                score: self.score,
-                reason: "scripted".into(),
-            })
-        }
-        fn match_route(&self, _: &RouteMatchRequest) -> Result<RouteMatch, ModelError> {
-            Err(ModelError::Unsupported {
-                operation: Operation::MatchRoute,
-            })
-        }
-        fn parse_route_intent(&self, _: &RouteIntentRequest) -> Result<RouteIntent, ModelError> {
-            Err(ModelError::Unsupported {
-                operation: Operation::ParseRouteIntent,
-            })
-        }
-        fn phrase_question(&self, _: &QuestionRequest) -> Result<PhrasedQuestion, ModelError> {
-            Err(ModelError::Unsupported {
-                operation: Operation::PhraseQuestion,
-            })
-        }
-        fn room_relevance(&self, _: &RoomRelevanceRequest) -> Result<RoomRelevance, ModelError> {
-            Err(ModelError::Unsupported {
-                operation: Operation::RoomRelevance,
-            })
-        }
-    }
 
     fn triple(answer: &str, certain: bool) -> VerificationTriple {
         VerificationTriple {
@@ -285,16 +232,35 @@ mod tests {
         }
     }
 
-    fn scripted(score: f32) -> Scripted {
-        Scripted {
-            triples: vec![
-                triple("it is red", true),
-                triple("maybe wood", false),
-                triple("in the kitchen", true),
-            ],
-            score,
-            refined_with: Mutex::new(Vec::new()),
-        }
+    /// A scripted language backend: triples from a fixed list, refinement keeps only the
+    /// certain answers, similarity is `score`. Also what refinement was given.
+    fn scripted(score: f32) -> (FakeModels, Arc<Mutex<Vec<String>>>) {
+        let triples = vec![
+            triple("it is red", true),
+            triple("maybe wood", false),
+            triple("in the kitchen", true),
+        ];
+        let refined_with = Arc::new(Mutex::new(Vec::new()));
+        let noted = Arc::clone(&refined_with);
+        let language = FakeModels::new()
+            .with_verification_triples(move |_| {
+                Ok(VerificationTriples {
+                    triples: triples.clone(),
+                })
+            })
+            .with_refine_evidence(move |r| {
+                *noted.lock().unwrap() = r.certain_answers.clone();
+                Ok(RefinedEvidence {
+                    text: r.certain_answers.join(" "),
+                })
+            })
+            .with_similarity(move |_| {
+                Ok(SimilarityScore {
+                    score,
+                    reason: "scripted".into(),
+                })
+            });
+        (language, refined_with)
     }
 
     #[test]
@@ -339,12 +305,12 @@ mod tests {
 
     #[test]
     fn only_certain_answers_reach_refinement() {
-        let lang = scripted(0.8);
+        let (lang, refined_with) = scripted(0.8);
         let facts = TargetFacts::for_category("chair").with(Fact::new(Attribute::Colour, "red"));
         let out = verify_description(&lang, "a red chair", &facts, &VerificationConfig::default())
             .unwrap();
         assert_eq!(
-            *lang.refined_with.lock().unwrap(),
+            *refined_with.lock().unwrap(),
             vec!["it is red", "in the kitchen"]
         );
         assert_eq!(out.certain_answers.len(), 2);
@@ -356,60 +322,37 @@ mod tests {
     fn similarity_is_clamped_and_nan_is_an_error() {
         let facts = TargetFacts::default();
         let cfg = VerificationConfig::default();
-        let high = verify_description(&scripted(1.7), "x", &facts, &cfg).unwrap();
+        let high = verify_description(&scripted(1.7).0, "x", &facts, &cfg).unwrap();
         assert_eq!(
             (high.similarity, high.label),
             (1.0, CandidateLabel::Confirmed)
         );
-        let low = verify_description(&scripted(-3.0), "x", &facts, &cfg).unwrap();
+        let low = verify_description(&scripted(-3.0).0, "x", &facts, &cfg).unwrap();
         assert_eq!((low.similarity, low.label), (0.0, CandidateLabel::Rejected));
-        let mid = verify_description(&scripted(0.5), "x", &facts, &cfg).unwrap();
+        let mid = verify_description(&scripted(0.5).0, "x", &facts, &cfg).unwrap();
         assert_eq!(mid.label, CandidateLabel::Pending);
         assert!(matches!(
-            verify_description(&scripted(f32::NAN), "x", &facts, &cfg),
+            verify_description(&scripted(f32::NAN).0, "x", &facts, &cfg),
             Err(ModelError::MalformedResponse { .. })
         ));
     }
 
-    /// A VLM that describes every candidate the same way and judges with a fixed verdict.
-    struct FixedVlm(JudgeVerdict);
-
-    impl Vlm for FixedVlm {
-        fn label_room(
-            &self,
-            _: FrameRef<'_>,
-            _: &RoomLabelRequest,
-        ) -> Result<RoomLabelling, ModelError> {
-            Err(ModelError::Unsupported {
-                operation: Operation::LabelRoom,
+    /// A VLM that describes every candidate the same way and judges with a fixed verdict; its
+    /// region verification times out.
+    fn fixed_vlm(verdict: JudgeVerdict) -> FakeModels {
+        FakeModels::new()
+            .with_verify_region(|_, _| Err(ModelError::Timeout { after_ms: 5 }))
+            .with_describe_candidate(|_, r| {
+                Ok(CandidateDescription {
+                    text: format!("a red {}", r.category),
+                })
             })
-        }
-        fn verify_region(
-            &self,
-            _: FrameRef<'_>,
-            _: &RegionVerificationRequest,
-        ) -> Result<RegionVerification, ModelError> {
-            Err(ModelError::Timeout { after_ms: 5 })
-        }
-        fn describe_candidate(
-            &self,
-            _: FrameRef<'_>,
-            r: &DescribeRequest,
-        ) -> Result<CandidateDescription, ModelError> {
-            Ok(CandidateDescription {
-                text: format!("a red {}", r.category),
+            .with_judge_candidate(move |_, _| {
+                Ok(CandidateJudgment {
+                    verdict,
+                    reason: String::new(),
+                })
             })
-        }
-        fn judge_candidate(
-            &self,
-            _: FrameRef<'_>,
-            _: &JudgeRequest,
-        ) -> Result<CandidateJudgment, ModelError> {
-            Ok(CandidateJudgment {
-                verdict: self.0,
-                reason: String::new(),
-            })
-        }
     }
 
     fn region() -> MarkedRegion {
@@ -425,8 +368,8 @@ mod tests {
         let img = RgbImage::new(4, 4);
         let frame = FrameRef::new(&img, 7);
         let out = verify_candidate(
-            &FixedVlm(JudgeVerdict::Yes),
-            &scripted(0.2),
+            &fixed_vlm(JudgeVerdict::Yes),
+            &scripted(0.2).0,
             frame,
             &region(),
             "chair",
@@ -442,7 +385,7 @@ mod tests {
             (JudgeVerdict::No, CandidateLabel::Rejected),
         ] {
             let (l, j) = judge_directly(
-                &FixedVlm(verdict),
+                &fixed_vlm(verdict),
                 frame,
                 &region(),
                 &TargetFacts::default(),

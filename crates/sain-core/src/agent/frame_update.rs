@@ -232,53 +232,13 @@ fn refresh_structure(
 #[cfg(test)]
 mod tests {
     use std::sync::{Arc, Mutex};
-    use std::thread::ThreadId;
 
-    use sain_models::ops::{
-        DetectionRequest, Detections, ImageTextScore, Segmentation, SegmentationRequest,
-    };
-    use sain_models::{BuiltinLanguage, ModelError, Perception};
+    use sain_models::testing::{FakeModels, Unsupported};
+    use sain_models::{BuiltinLanguage, Perception};
 
     use super::super::episode::Episode;
-    use super::super::test_support::{blank_observation, language_only, NoVision};
+    use super::super::test_support::{blank_observation, language_only};
     use super::*;
-
-    /// No vision, asking for the image-text score beside detection; notes the threads of
-    /// the score's calls.
-    #[derive(Default)]
-    struct NoVisionBeside {
-        score_threads: Mutex<Vec<ThreadId>>,
-    }
-
-    impl Perception for NoVisionBeside {
-        fn image_text_score(
-            &self,
-            frame: FrameRef<'_>,
-            request: &ImageTextScoreRequest,
-        ) -> Result<ImageTextScore, ModelError> {
-            if let Ok(mut threads) = self.score_threads.lock() {
-                threads.push(std::thread::current().id());
-            }
-            NoVision.image_text_score(frame, request)
-        }
-        fn detect(
-            &self,
-            frame: FrameRef<'_>,
-            request: &DetectionRequest,
-        ) -> Result<Detections, ModelError> {
-            NoVision.detect(frame, request)
-        }
-        fn segment(
-            &self,
-            frame: FrameRef<'_>,
-            request: &SegmentationRequest,
-        ) -> Result<Segmentation, ModelError> {
-            NoVision.segment(frame, request)
-        }
-        fn scores_beside_detection(&self) -> bool {
-            true
-        }
-    }
 
     fn report_of(models: &ModelSet) -> Vec<ModelFailure> {
         let config = AgentConfig::default();
@@ -299,14 +259,22 @@ mod tests {
         let operations: Vec<String> = sequential.iter().map(|f| f.operation.to_string()).collect();
         assert_eq!(operations, ["detect", "image_text_score"], "{sequential:?}");
         assert!(sequential[0].to_string().starts_with("detect: "));
-        let beside = Arc::new(NoVisionBeside::default());
+        // No vision, asking for the score beside detection; notes the threads of its calls.
+        let score_threads = Arc::new(Mutex::new(Vec::new()));
+        let noted = Arc::clone(&score_threads);
+        let beside = FakeModels::new()
+            .with_scores_beside_detection(true)
+            .with_image_text_score(move |frame, request| {
+                noted.lock().unwrap().push(std::thread::current().id());
+                Unsupported.image_text_score(frame, request)
+            });
         let models = ModelSet::new(
-            Arc::clone(&beside) as Arc<dyn Perception>,
-            Arc::new(NoVision),
+            Arc::new(beside),
+            Arc::new(Unsupported),
             Arc::new(BuiltinLanguage::new()),
         );
         assert_eq!(report_of(&models), sequential);
-        let threads = beside.score_threads.lock().unwrap().clone();
+        let threads = score_threads.lock().unwrap().clone();
         assert_eq!(threads.len(), 1);
         assert_ne!(
             threads[0],

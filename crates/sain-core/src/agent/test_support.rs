@@ -3,77 +3,15 @@
 use std::sync::Arc;
 
 use glam::DVec2;
-use sain_models::ops::{
-    CandidateDescription, CandidateJudgment, DescribeRequest, DetectionRequest, Detections,
-    ImageTextScore, ImageTextScoreRequest, JudgeRequest, RegionVerification,
-    RegionVerificationRequest, RoomLabelRequest, RoomLabelling, Segmentation, SegmentationRequest,
-};
-use sain_models::{BuiltinLanguage, FrameRef, ModelError, ModelSet, Operation, Perception, Vlm};
+use sain_models::testing::Unsupported;
+use sain_models::{BuiltinLanguage, ModelSet};
 use sain_types::{CameraIntrinsics, DepthImage, Observation, Pose2, RgbImage};
-
-/// Perception and VLM that support nothing.
-pub(super) struct NoVision;
-
-fn unsupported<T>(operation: Operation) -> Result<T, ModelError> {
-    Err(ModelError::Unsupported { operation })
-}
-
-impl Perception for NoVision {
-    fn image_text_score(
-        &self,
-        _: FrameRef<'_>,
-        _: &ImageTextScoreRequest,
-    ) -> Result<ImageTextScore, ModelError> {
-        unsupported(Operation::ImageTextScore)
-    }
-    fn detect(&self, _: FrameRef<'_>, _: &DetectionRequest) -> Result<Detections, ModelError> {
-        unsupported(Operation::Detect)
-    }
-    fn segment(
-        &self,
-        _: FrameRef<'_>,
-        _: &SegmentationRequest,
-    ) -> Result<Segmentation, ModelError> {
-        unsupported(Operation::Segment)
-    }
-}
-
-impl Vlm for NoVision {
-    fn label_room(
-        &self,
-        _: FrameRef<'_>,
-        _: &RoomLabelRequest,
-    ) -> Result<RoomLabelling, ModelError> {
-        unsupported(Operation::LabelRoom)
-    }
-    fn verify_region(
-        &self,
-        _: FrameRef<'_>,
-        _: &RegionVerificationRequest,
-    ) -> Result<RegionVerification, ModelError> {
-        unsupported(Operation::VerifyRegion)
-    }
-    fn describe_candidate(
-        &self,
-        _: FrameRef<'_>,
-        _: &DescribeRequest,
-    ) -> Result<CandidateDescription, ModelError> {
-        unsupported(Operation::DescribeCandidate)
-    }
-    fn judge_candidate(
-        &self,
-        _: FrameRef<'_>,
-        _: &JudgeRequest,
-    ) -> Result<CandidateJudgment, ModelError> {
-        unsupported(Operation::JudgeCandidate)
-    }
-}
 
 /// The built-in language model without vision.
 pub(super) fn language_only() -> ModelSet {
     ModelSet::new(
-        Arc::new(NoVision),
-        Arc::new(NoVision),
+        Arc::new(Unsupported),
+        Arc::new(Unsupported),
         Arc::new(BuiltinLanguage::new()),
     )
 }

@@ -838,6 +838,9 @@ pub fn name_bad_key(operation: Operation, input: &Value, sample: &Value) -> Opti
 
 #[cfg(test)]
 mod tests {
+    use sain_models::testing::FakeModels;
+    use sain_models::Language;
+
     use super::*;
 
     #[test]
@@ -878,57 +881,22 @@ mod tests {
 
     /// The built-in language, but its phrasing is not JSON and its room relevance is out of
     /// range: two unusable answers.
-    struct UnusableAnswers(sain_models::BuiltinLanguage);
-
-    impl sain_models::Language for UnusableAnswers {
-        fn answer_to_facts(&self, r: &AnswerToFactsRequest) -> Result<TargetFacts, ModelError> {
-            self.0.answer_to_facts(r)
-        }
-        fn verification_triples(
-            &self,
-            r: &TriplesRequest,
-        ) -> Result<VerificationTriples, ModelError> {
-            self.0.verification_triples(r)
-        }
-        fn refine_evidence(&self, r: &RefineRequest) -> Result<RefinedEvidence, ModelError> {
-            self.0.refine_evidence(r)
-        }
-        fn similarity(
-            &self,
-            r: &SimilarityRequest,
-        ) -> Result<sain_models::SimilarityScore, ModelError> {
-            self.0.similarity(r)
-        }
-        fn match_route(
-            &self,
-            r: &RouteMatchRequest,
-        ) -> Result<sain_models::RouteMatch, ModelError> {
-            self.0.match_route(r)
-        }
-        fn parse_route_intent(
-            &self,
-            r: &RouteIntentRequest,
-        ) -> Result<sain_models::RouteIntent, ModelError> {
-            self.0.parse_route_intent(r)
-        }
-        fn phrase_question(
-            &self,
-            _: &QuestionRequest,
-        ) -> Result<sain_models::PhrasedQuestion, ModelError> {
-            Err(ModelError::MalformedResponse {
-                detail: "no JSON object in \"Sorry.\"".into(),
+    fn unusable_answers() -> FakeModels {
+        let builtin = sain_models::BuiltinLanguage::new();
+        FakeModels::new()
+            .with_language_base(sain_models::BuiltinLanguage::new())
+            .with_phrase_question(|_| {
+                Err(ModelError::MalformedResponse {
+                    detail: "no JSON object in \"Sorry.\"".into(),
+                })
             })
-        }
-        fn room_relevance(
-            &self,
-            r: &RoomRelevanceRequest,
-        ) -> Result<sain_models::RoomRelevance, ModelError> {
-            let mut relevance = self.0.room_relevance(r)?;
-            if let Some(first) = relevance.scores.first_mut() {
-                first.score = 1.7;
-            }
-            Ok(relevance)
-        }
+            .with_room_relevance(move |r| {
+                let mut relevance = builtin.room_relevance(r)?;
+                if let Some(first) = relevance.scores.first_mut() {
+                    first.score = 1.7;
+                }
+                Ok(relevance)
+            })
     }
 
     #[test]
@@ -942,11 +910,7 @@ mod tests {
             max_delay_ms: 1,
         };
         let language = sain_models::Counted::new(
-            sain_models::Guarded::new(
-                UnusableAnswers(sain_models::BuiltinLanguage::new()),
-                guard,
-                Some(Arc::clone(&meter)),
-            ),
+            sain_models::Guarded::new(unusable_answers(), guard, Some(Arc::clone(&meter))),
             Arc::clone(&meter),
         );
         let backends = Backends {
