@@ -5,13 +5,13 @@
 use std::collections::BTreeMap;
 
 use sain_models::ops::{ImageTextScoreRequest, RoomLabelRequest, RoomRelevanceRequest};
-use sain_models::{FrameRef, ModelSet};
+use sain_models::{FrameRef, ModelSet, Operation, TargetFacts};
 use sain_types::Observation;
 
-use super::candidates::{PerceptionFrame, PerceptionReport};
+use super::candidates::{CandidateTracker, PerceptionFrame, PerceptionReport};
 use super::config::{AgentConfig, Policy};
-use super::episode::Episode;
-use super::sain_agent::AgentError;
+use super::sain_agent::{AgentError, AgentMaps};
+use super::trace::ModelFailure;
 use crate::maps::{DepthFrame, MapError, RoomId, RoomLabel};
 
 /// What the agent believes about the rooms: label votes per room and the rooms' relevance to
@@ -25,6 +25,21 @@ pub(super) struct RoomBeliefs {
     pub relevance: Option<Vec<(String, f64)>>,
 }
 
+/// What a frame update works on: the maps, the candidates, the room beliefs and the count of
+/// frames since the last refresh; the target facts it reads.
+pub(super) struct FrameUpdater<'a> {
+    /// The maps a frame goes into.
+    pub maps: &'a mut AgentMaps,
+    /// The object map and notes candidate perception updates.
+    pub candidates: &'a mut CandidateTracker,
+    /// Room label votes and relevance, updated at each refresh.
+    pub rooms: &'a mut RoomBeliefs,
+    /// Frames integrated since the graph and room maps were rebuilt.
+    pub steps_since_refresh: &'a mut u32,
+    /// The target facts (the category to detect, the verification's facts, room relevance).
+    pub facts: &'a TargetFacts,
+}
+
 /// Integrates a new frame into every map and runs candidate perception.
 ///
 /// The value map's image-text score and candidate perception (detection, segmentation,
@@ -35,7 +50,7 @@ pub(super) struct RoomBeliefs {
 /// then the maps, then candidate perception. Either way the report lists the errors in the
 /// same order (candidate perception's, then the score's).
 pub(super) fn integrate_frame(
-    ep: &mut Episode,
+    ep: &mut FrameUpdater<'_>,
     config: &AgentConfig,
     models: &ModelSet,
     obs: &Observation,
@@ -47,7 +62,7 @@ pub(super) fn integrate_frame(
     let image = FrameRef::new(&obs.rgb, obs.frame_id);
     // The value map's score of this frame (FBE keeps no value map; a failed call writes none).
     let value_request = (config.policy != Policy::Fbe).then(|| {
-        let category = ep.dialogue.facts.category.as_deref().unwrap_or("object");
+        let category = ep.facts.category.as_deref().unwrap_or("object");
         ImageTextScoreRequest {
             text: config.perception.value_prompt.replace("{c}", category),
         }
@@ -57,7 +72,7 @@ pub(super) fn integrate_frame(
         .image_text_score(image, request)
     {
         Ok(s) => Ok(s.score.clamp(0.0, 1.0)),
-        Err(e) => Err(format!("image_text_score: {e}")),
+        Err(e) => Err(ModelFailure::new(Operation::ImageTextScore, &e)),
     };
     let depth = DepthFrame {
         depth_m: &obs.depth_m,
@@ -75,7 +90,7 @@ pub(super) fn integrate_frame(
     };
     let (mut report, value) =
         if value_request.is_some() && models.perception.scores_beside_detection() {
-            let (candidates, facts) = (&mut ep.candidates, &ep.dialogue.facts);
+            let (candidates, facts) = (&mut *ep.candidates, ep.facts);
             let (report, value) = std::thread::scope(|scope| {
                 let scored = value_request.as_ref().map(|request| {
                     std::thread::Builder::new()
@@ -95,25 +110,21 @@ pub(super) fn integrate_frame(
                 });
                 (report, value)
             });
-            integrate_maps(ep, config, &depth, &value).map_err(map_error)?;
+            integrate_maps(ep.maps, config, &depth, &value).map_err(map_error)?;
             (report, value)
         } else {
             let value = value_request.as_ref().map(score);
-            integrate_maps(ep, config, &depth, &value).map_err(map_error)?;
-            let report = ep.candidates.process(
-                &frame,
-                models,
-                config.policy,
-                &ep.dialogue.facts,
-                &config.perception,
-            );
+            integrate_maps(ep.maps, config, &depth, &value).map_err(map_error)?;
+            let report =
+                ep.candidates
+                    .process(&frame, models, config.policy, ep.facts, &config.perception);
             (report, value)
         };
     if let Some(Err(error)) = value {
         report.errors.push(error);
     }
-    ep.steps_since_refresh += 1;
-    if config.policy == Policy::Sain && ep.steps_since_refresh >= config.maps.refresh_every_steps {
+    *ep.steps_since_refresh += 1;
+    if config.policy == Policy::Sain && *ep.steps_since_refresh >= config.maps.refresh_every_steps {
         refresh_structure(ep, config, models, obs, &mut report.errors).map_err(map_error)?;
     }
     Ok(report)
@@ -121,27 +132,26 @@ pub(super) fn integrate_frame(
 
 /// Integrates a depth frame into the maps, with the frame's value score when there is one.
 fn integrate_maps(
-    ep: &mut Episode,
+    maps: &mut AgentMaps,
     config: &AgentConfig,
     depth: &DepthFrame<'_>,
-    value: &Option<Result<f32, String>>,
+    value: &Option<Result<f32, ModelFailure>>,
 ) -> Result<(), MapError> {
     let value_score = value.as_ref().and_then(|v| v.as_ref().ok().copied());
-    ep.maps
-        .pipeline(&config.maps.graph)
+    maps.pipeline(&config.maps.graph)
         .integrate_frame(depth, value_score)?;
     Ok(())
 }
 
 /// Rebuilds the graph and room maps, labels the room the agent is in and re-selects R*.
 fn refresh_structure(
-    ep: &mut Episode,
+    ep: &mut FrameUpdater<'_>,
     config: &AgentConfig,
     models: &ModelSet,
     obs: &Observation,
-    errors: &mut Vec<String>,
+    errors: &mut Vec<ModelFailure>,
 ) -> Result<(), MapError> {
-    ep.steps_since_refresh = 0;
+    *ep.steps_since_refresh = 0;
     if ep
         .maps
         .pipeline(&config.maps.graph)
@@ -184,16 +194,16 @@ fn refresh_structure(
                         ep.maps.rooms.set_label(room, label)?;
                     }
                 }
-                Err(e) => errors.push(format!("label_room: {e}")),
+                Err(e) => errors.push(ModelFailure::new(Operation::LabelRoom, &e)),
             }
         }
     }
     // Room relevance from the target facts (recomputed when the facts change).
     if ep.rooms.relevance.is_none() {
-        if let Some(category) = ep.dialogue.facts.category.clone() {
+        if let Some(category) = ep.facts.category.clone() {
             match models.language.room_relevance(&RoomRelevanceRequest {
                 category,
-                facts: ep.dialogue.facts.clone(),
+                facts: ep.facts.clone(),
                 room_names: config.perception.room_names.clone(),
             }) {
                 Ok(r) => {
@@ -204,7 +214,7 @@ fn refresh_structure(
                             .collect(),
                     )
                 }
-                Err(e) => errors.push(format!("room_relevance: {e}")),
+                Err(e) => errors.push(ModelFailure::new(Operation::RoomRelevance, &e)),
             }
         }
     }
@@ -222,78 +232,49 @@ fn refresh_structure(
 #[cfg(test)]
 mod tests {
     use std::sync::{Arc, Mutex};
-    use std::thread::ThreadId;
 
-    use sain_models::ops::{
-        DetectionRequest, Detections, ImageTextScore, Segmentation, SegmentationRequest,
-    };
-    use sain_models::{BuiltinLanguage, ModelError, Perception};
+    use sain_models::testing::{FakeModels, Unsupported};
+    use sain_models::{BuiltinLanguage, Perception};
 
-    use super::super::test_support::{blank_observation, language_only, NoVision};
+    use super::super::episode::Episode;
+    use super::super::test_support::{blank_observation, language_only};
     use super::*;
 
-    /// No vision, asking for the image-text score beside detection; notes the threads of
-    /// the score's calls.
-    #[derive(Default)]
-    struct NoVisionBeside {
-        score_threads: Mutex<Vec<ThreadId>>,
-    }
-
-    impl Perception for NoVisionBeside {
-        fn image_text_score(
-            &self,
-            frame: FrameRef<'_>,
-            request: &ImageTextScoreRequest,
-        ) -> Result<ImageTextScore, ModelError> {
-            if let Ok(mut threads) = self.score_threads.lock() {
-                threads.push(std::thread::current().id());
-            }
-            NoVision.image_text_score(frame, request)
-        }
-        fn detect(
-            &self,
-            frame: FrameRef<'_>,
-            request: &DetectionRequest,
-        ) -> Result<Detections, ModelError> {
-            NoVision.detect(frame, request)
-        }
-        fn segment(
-            &self,
-            frame: FrameRef<'_>,
-            request: &SegmentationRequest,
-        ) -> Result<Segmentation, ModelError> {
-            NoVision.segment(frame, request)
-        }
-        fn scores_beside_detection(&self) -> bool {
-            true
-        }
-    }
-
-    fn report_of(models: &ModelSet) -> Vec<String> {
+    fn report_of(models: &ModelSet) -> Vec<ModelFailure> {
         let config = AgentConfig::default();
         let mut ep = Episode::new(&config, Some("chair".into())).unwrap();
-        integrate_frame(&mut ep, &config, models, &blank_observation(0))
-            .unwrap()
-            .errors
+        integrate_frame(
+            &mut ep.frame_updater(),
+            &config,
+            models,
+            &blank_observation(0),
+        )
+        .unwrap()
+        .errors
     }
 
     #[test]
     fn a_score_asked_for_beside_detection_gives_the_report_of_one_asked_for_first() {
         let sequential = report_of(&language_only());
-        assert_eq!(sequential.len(), 2, "{sequential:?}");
-        assert!(sequential[0].starts_with("detect: "), "{sequential:?}");
-        assert!(
-            sequential[1].starts_with("image_text_score: "),
-            "{sequential:?}"
-        );
-        let beside = Arc::new(NoVisionBeside::default());
+        let operations: Vec<String> = sequential.iter().map(|f| f.operation.to_string()).collect();
+        assert_eq!(operations, ["detect", "image_text_score"], "{sequential:?}");
+        assert!(sequential[0].to_string().starts_with("detect: "));
+        // No vision, asking for the score beside detection; notes the threads of its calls.
+        let score_threads = Arc::new(Mutex::new(Vec::new()));
+        let noted = Arc::clone(&score_threads);
+        let beside = FakeModels::new()
+            .with_scores_beside_detection(true)
+            .with_image_text_score(move |frame, request| {
+                noted.lock().unwrap().push(std::thread::current().id());
+                Unsupported.image_text_score(frame, request)
+            });
         let models = ModelSet::new(
-            Arc::clone(&beside) as Arc<dyn Perception>,
-            Arc::new(NoVision),
+            Arc::new(beside),
+            Arc::new(Unsupported),
             Arc::new(BuiltinLanguage::new()),
         );
         assert_eq!(report_of(&models), sequential);
-        let threads = beside.score_threads.lock().unwrap().clone();
+        let threads = score_threads.lock().unwrap().clone();
         assert_eq!(threads.len(), 1);
         assert_ne!(
             threads[0],
