@@ -398,16 +398,22 @@ impl Default for DescriptionConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct JudgeConfig {
-    /// Evidence multiplier of the judge's single, coarser view. Chosen.
+    /// Evidence multiplier of the judge's single, coarser view. Chosen: the judge sees one
+    /// crop once, where the similarity pipeline re-describes a candidate from closer views;
+    /// 0.6 puts a candidate seen at 2-4 m where descriptions start to guess.
     pub view_evidence_scale: f64,
     /// Chance that the judge ignores a given target attribute. Chosen: a single prompt with a
     /// list of facts is answered from the salient ones (category, colour).
     pub ignore_attribute: f64,
-    /// Chance of "yes" despite one mismatch (yes-bias, POPE). Chosen.
+    /// Chance of "yes" despite one mismatch. Chosen: the yes-bias that POPE measures in
+    /// LVLMs' yes/no answers; about one in three, so one contradicted detail often passes.
     pub one_mismatch_yes: f64,
-    /// Chance of "yes" for a look-alike category (POPE adversarial split). Chosen.
+    /// Chance of "yes" for a look-alike category. Chosen: POPE's adversarial split (absent
+    /// objects that co-occur with what is shown) draws far more false "yes" than its random
+    /// split; a look-alike is closer still, so a high share.
     pub look_alike_yes: f64,
-    /// Below this evidence the judge may say "uncertain".
+    /// Below this evidence the judge may say "uncertain". Chosen: only a barely visible
+    /// candidate (a few hundred pixels, far or mostly hidden) makes it hesitate.
     pub uncertain_below_evidence: f64,
     /// Chance of "uncertain" when the evidence is low. Chosen: overconfident models rarely
     /// abstain.
