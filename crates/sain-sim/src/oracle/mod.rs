@@ -21,11 +21,11 @@
 //! use glam::DVec2;
 //! use sain_sim::builder::fixtures;
 //! use sain_sim::house::ObjectId;
-//! use sain_sim::oracle::{Oracle, OracleConfig, OracleContext};
+//! use sain_sim::oracle::{colour_names, Oracle, OracleConfig, OracleContext};
 //! use sain_types::{Pose2, QuestionKind};
 //!
 //! let house = Arc::new(fixtures::room_with_cube(4.0, 4.0)); // a red cabinet at (2, 2)
-//! let mut oracle = Oracle::new(house, ObjectId(1), OracleConfig::default(), 7).unwrap();
+//! let mut oracle = Oracle::new(house.clone(), ObjectId(1), OracleConfig::default(), 7).unwrap();
 //! let path = [DVec2::new(0.5, 2.0), DVec2::new(1.3, 2.0)];
 //! let context = OracleContext {
 //!     agent_pose: Pose2::new(DVec2::new(0.5, 2.0), 0.0),
@@ -35,7 +35,10 @@
 //! };
 //! let answer = oracle.answer("What colour is it?", &context);
 //! assert_eq!(answer.kind, QuestionKind::Information);
-//! assert!(answer.text.contains("red"));
+//! // Named from the paint with the colour survey's names ("red", "scarlet", "brick", ...).
+//! let paint = house.objects[0].annotation.paint_rgb();
+//! let names = colour_names::fitting_names(paint, colour_names::NamingHabit::PLAIN);
+//! assert!(names.iter().any(|(c, _)| answer.text.contains(c.name)), "{}", answer.text);
 //! let answer = oracle.answer("Is this the cabinet you want?", &context);
 //! assert_eq!(answer.kind, QuestionKind::Disambiguation);
 //! assert!(answer.text.starts_with("Yes"));
